@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -47,9 +48,13 @@ const char* kUsage =
     "  --no-realtime     with --emulate: the emulator's virtual clock (as fast as the loop computes)\n"
     "  --fault SPEC      with --emulate: drop=P crc=P garbage=P late=P[:SECONDS] vanish=ID@SECONDS\n"
     "                    overload=ID@SECONDS seed=N (repeatable)\n"
+    "  --model ID=NUM    with --emulate: emulated servo ID reports model number NUM (repeatable)\n"
+    "  --position ID=RAD with --emulate: emulated servo ID starts at servo angle RAD instead of the [initial]\n"
+    "                    shape (repeatable)\n"
     "  --quiet           no progress line\n"
     "Exit status: 0 finished, 2 usage/config, 3 start refused, 4 bus fault, 5 servo lost, 6 hardware error,\n"
-    "7 missed deadlines, 8 stale pose, 9 joint limit, 10 bad command, 11 log error, 130 SIGINT, 143 SIGTERM.\n";
+    "7 missed deadlines, 8 stale pose, 9 joint limit, 10 bad command, 11 log error, 12 wrong servo model,\n"
+    "13 homing failed, 14 pose source, 130 SIGINT, 143 SIGTERM.\n";
 
 [[noreturn]] void usage_error(const std::string& msg) {
   std::cerr << "snake-controller: error: " << msg << "\n" << kUsage;
@@ -121,10 +126,10 @@ void write_result(const std::string& path, const snakecpp::firmware::LoopResult&
       std::fprintf(f,
                    "    {\"id\": %d, \"present\": %s, \"torque\": %s, \"mode\": %d, \"hardware_error\": %d, "
                    "\"watchdog_error\": %s, \"position_rad\": %.6f, \"velocity_rad_s\": %.6f, \"goal_velocity\": %d, "
-                   "\"goal_position\": %d}%s\n",
+                   "\"goal_position\": %d, \"model_number\": %d, \"torque_enables\": %zu}%s\n",
                    st.id, st.present ? "true" : "false", st.torque ? "true" : "false", st.mode, st.hardware_error,
                    st.watchdog_error ? "true" : "false", st.position_rad, st.velocity_rad_s, st.goal_velocity,
-                   st.goal_position, i + 1 < states.size() ? "," : "");
+                   st.goal_position, st.model_number, st.torque_enables, i + 1 < states.size() ? "," : "");
     }
     const auto es = emu->stats();
     std::fprintf(f,
@@ -146,6 +151,8 @@ int main(int argc, char** argv) {
   bool emulate = false, no_realtime = false, quiet = false;
   dynamixel::FaultConfig faults;
   bool have_faults = false;
+  std::vector<std::pair<int, int>> models;         // --model
+  std::vector<std::pair<int, double>> positions;   // --position
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -175,6 +182,24 @@ int main(int argc, char** argv) {
         usage_error(std::string("--fault: ") + e.what());
       }
       have_faults = true;
+    } else if (a == "--model") {
+      const std::string v = value();
+      try {
+        models.push_back(dynamixel::parse_model(v));
+      } catch (const std::invalid_argument& e) {
+        usage_error(e.what());
+      }
+    } else if (a == "--position") {
+      const std::string v = value();
+      const auto eq = v.find('=');
+      char* end = nullptr;
+      const double rad = eq == std::string::npos ? 0.0 : std::strtod(v.c_str() + eq + 1, &end);
+      char* id_end = nullptr;
+      const long id = std::strtol(v.c_str(), &id_end, 10);
+      if (eq == std::string::npos || *end || id_end != v.c_str() + eq || id < 0 || id > dynamixel::kMaxId ||
+          !(std::abs(rad) <= 3.2))
+        usage_error("--position " + v + ": need ID=RAD with ID 0..252 and |RAD| <= 3.2");
+      positions.emplace_back(static_cast<int>(id), rad);
     } else if (a == "-h" || a == "--help") {
       std::cout << kUsage;
       return 0;
@@ -187,6 +212,8 @@ int main(int argc, char** argv) {
   if (emulate && !port.empty()) usage_error("--port and --emulate exclude each other: use one");
   if (no_realtime && !emulate) usage_error("--no-realtime needs --emulate (a real bus runs in real time)");
   if (have_faults && !emulate) usage_error("--fault needs --emulate (faults are injected by the emulator)");
+  if (!models.empty() && !emulate) usage_error("--model needs --emulate (it sets an emulated servo's model number)");
+  if (!positions.empty() && !emulate) usage_error("--position needs --emulate (it places an emulated servo)");
 
   config::Config cfg;
   BusConfig bus_cfg;
@@ -229,12 +256,22 @@ int main(int argc, char** argv) {
       eo.virtual_time = no_realtime;
       eo.max_acceleration_rad_s2 = bus_cfg.emulator_acceleration;
       eo.faults = faults;
-      emu = std::make_unique<dynamixel::Emulator>(eo);
+      eo.models = models;
+      try {
+        emu = std::make_unique<dynamixel::Emulator>(eo);
+      } catch (const std::invalid_argument& e) {
+        usage_error(std::string("--emulate: ") + e.what());
+      }
       // The emulated robot starts in the [initial] shape, pitch joints straight.
       for (int i = 0; i < cfg.robot.n; ++i)
         emu->set_position(map.id(JointMap::yaw_index(i)), map.servo_angle(JointMap::yaw_index(i), cfg.initial.phi[i]));
       for (int i = 0; i + 1 < cfg.robot.n; ++i)
         emu->set_position(map.id(JointMap::pitch_index(i)), map.servo_angle(JointMap::pitch_index(i), 0.0));
+      for (const auto& p : positions) {
+        if (map.slot_of(p.first) < 0)
+          usage_error("--position " + std::to_string(p.first) + "=...: no servo with this ID in [bus] ids");
+        emu->set_position(p.first, p.second);
+      }
       device = emu->port_path();
     }
     dynamixel::Bus bus;

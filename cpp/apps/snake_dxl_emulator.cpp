@@ -1,6 +1,7 @@
 // snake-dxl-emulator: a chain of emulated XH430-V350-R servos on a pseudo-terminal, for any Dynamixel tool.
 //
-//   snake-dxl-emulator --ids 1-17 [--baud 57600] [--return-delay N] [--no-pace] [--fault SPEC]... [--seed N]
+//   snake-dxl-emulator --ids 1-17 [--baud 57600] [--return-delay N] [--no-pace] [--model ID=NUM]...
+//                      [--fault SPEC]... [--seed N]
 //
 // The first line on stdout is the pty device path (flushed), e.g. /dev/pts/7; point the tool at it with the
 // same baud rate. Runs until SIGINT/SIGTERM or until stdin reaches end of file when --stdin-eof is given;
@@ -26,13 +27,14 @@ void on_signal(int) { g_stop = 1; }
 
 const char* kUsage =
     "usage: snake-dxl-emulator --ids LIST [--baud B] [--return-delay N] [--accel RAD_S2] [--no-pace]\n"
-    "                          [--position ID=RAD]... [--fault SPEC]... [--seed N] [--stdin-eof]\n"
+    "                          [--position ID=RAD]... [--model ID=NUM]... [--fault SPEC]... [--seed N] [--stdin-eof]\n"
     "  --ids LIST          servo IDs, e.g. 1-17 or 1,2,5 (required)\n"
     "  --baud B            bus rate: 9600 57600 115200 1000000 2000000 3000000 4000000 4500000 (default 57600)\n"
     "  --return-delay N    Return Delay Time of every servo in 2 us units, 0..254 (default 250, factory)\n"
     "  --accel RAD_S2      physical acceleration limit of the outputs (default 0 = unlimited)\n"
     "  --no-pace           send replies at once instead of after return delay + wire time\n"
     "  --position ID=RAD   initial output angle of a servo (0 = centre, 2048)\n"
+    "  --model ID=NUM      servo ID reports model number NUM instead of 1040 (XH430-V350-R), 0..65535\n"
     "  --fault SPEC        drop=P crc=P garbage=P late=P[:SECONDS] rxcrc=P vanish=ID@SECONDS overload=ID@SECONDS\n"
     "  --seed N            random seed of the faults (default 1)\n"
     "  --stdin-eof         also exit when standard input is closed\n"
@@ -85,6 +87,8 @@ int main(int argc, char** argv) {
         const double rad = std::strtod(v.c_str() + eq + 1, &end);
         if (*end || !std::isfinite(rad)) die("--position " + v + ": need ID=RAD with a finite angle");
         positions.emplace_back(std::atoi(v.substr(0, eq).c_str()), rad);
+      } else if (a == "--model") {
+        opt.models.push_back(parse_model(value()));
       } else if (a == "--fault") {
         parse_fault(value(), opt.faults);
       } else if (a == "--seed") {
@@ -119,12 +123,18 @@ int main(int argc, char** argv) {
       }
     }
     const EmulatorStats s = emu.stats();
+    std::size_t enables = 0;
+    std::string enabled_ids;
+    for (const ServoState& st : emu.states()) {
+      enables += st.torque_enables;
+      if (st.torque_enables) enabled_ids += (enabled_ids.empty() ? "" : ",") + std::to_string(st.id);
+    }
     emu.stop();
     std::fprintf(stderr,
                  "snake-dxl-emulator: %zu packets in (%zu bytes), %zu replies (%zu bytes); faults: %zu dropped, "
-                 "%zu crc, %zu garbage, %zu late, %zu corrupted instructions\n",
+                 "%zu crc, %zu garbage, %zu late, %zu corrupted instructions; torque enabled %zu times (servos: %s)\n",
                  s.packets_in, s.bytes_in, s.replies, s.bytes_out, s.dropped, s.corrupted, s.garbage, s.late,
-                 s.rx_corrupted);
+                 s.rx_corrupted, enables, enabled_ids.empty() ? "none" : enabled_ids.c_str());
     return 0;
   } catch (const std::invalid_argument& e) {
     die(e.what());

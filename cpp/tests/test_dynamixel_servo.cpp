@@ -269,3 +269,33 @@ TEST(DxlChain, RegWriteActionRebootFactoryReset) {
   chain.handle(packet_of(w), 0, 0, out);
   EXPECT_EQ(chain.by_id(1).get(*xh430::item_at(xh430::kReturnDelayTime)), 0);
 }
+
+TEST(DxlChain, AnotherModelNumberSurvivesFactoryResetAndTorqueEnablesAreCounted) {
+  ServoChain chain({1, 2}, 57600);
+  chain.by_id(2).set_model_number(1020);
+  Bytes w;
+  std::vector<Reply> out;
+  auto ping_model = [&](int id) {
+    out.clear();
+    encode_ping(w, static_cast<std::uint8_t>(id));
+    chain.handle(packet_of(w), 0, 0, out);
+    EXPECT_EQ(out.size(), 1u);
+    const Packet st = packet_of(out.at(0).bytes);
+    return static_cast<int>(get_le(st.params.data() + 1, 2));  // error byte, then model number (LE), firmware
+  };
+  EXPECT_EQ(ping_model(1), 1040);
+  EXPECT_EQ(ping_model(2), 1020);
+  EXPECT_EQ(read_value(chain.by_id(2), xh430::kModelNumberAddr, 2), 1020);
+  encode_factory_reset(w, 2, ResetOption::kExceptIdAndBaud);
+  chain.handle(packet_of(w), 0, 0, out);
+  EXPECT_EQ(ping_model(2), 1020);  // a reset does not change the hardware
+  // Torque enables: only 0 -> 1 transitions count, by any path.
+  VirtualServo& s = chain.by_id(1);
+  EXPECT_EQ(s.torque_enables(), 0u);
+  EXPECT_EQ(write_value(s, xh430::kTorqueEnable, 1, 1), ErrorCode::kNone);
+  EXPECT_EQ(write_value(s, xh430::kTorqueEnable, 1, 1), ErrorCode::kNone);
+  EXPECT_EQ(s.torque_enables(), 1u);
+  EXPECT_EQ(write_value(s, xh430::kTorqueEnable, 0, 1), ErrorCode::kNone);
+  EXPECT_EQ(write_value(s, xh430::kTorqueEnable, 1, 1), ErrorCode::kNone);
+  EXPECT_EQ(s.torque_enables(), 2u);
+}

@@ -73,7 +73,8 @@ int column(const LoopRun& r, const std::string& name) {
 /// Runs the loop on an emulated chain with `faults`; `emu_ids` overrides the emulated IDs (default: [bus] ids).
 LoopRun run_loop(const std::string& name, const std::string& text, const dynamixel::FaultConfig& faults = {},
              std::vector<int> emu_ids = {}, const volatile std::sig_atomic_t* stop = nullptr,
-             bool place_initial_shape = true) {
+             bool place_initial_shape = true, std::vector<std::pair<int, int>> models = {},
+             std::vector<std::pair<int, double>> positions = {}) {
   LoopRun run;
   run.dir = ::testing::TempDir() + "fw_" + name;
   std::filesystem::create_directories(run.dir);
@@ -87,11 +88,13 @@ LoopRun run_loop(const std::string& name, const std::string& text, const dynamix
   eo.baud = bus_cfg.baud;
   eo.virtual_time = true;
   eo.faults = faults;
+  eo.models = models;
   dynamixel::Emulator emu(eo);
   if (place_initial_shape)
     for (int i = 0; i < cfg.robot.n; ++i)
       if (emu_ids.empty() || std::find(emu_ids.begin(), emu_ids.end(), map.id(2 * i)) != emu_ids.end())
         emu.set_position(map.id(JointMap::yaw_index(i)), map.servo_angle(JointMap::yaw_index(i), cfg.initial.phi[i]));
+  for (const auto& p : positions) emu.set_position(p.first, p.second);
   dynamixel::Bus bus;
   bus.open(emu.port_path(), bus_options(bus_cfg));
   JointBus joints(bus, map, bus_cfg);
@@ -156,6 +159,20 @@ TEST(FirmwareLoop, RefusesToStartWithoutEveryServo) {
   EXPECT_NE(r.result.message.find("joint 17"), std::string::npos) << r.result.message;
   EXPECT_EQ(r.result.steps_done, 0);
   for (const auto& s : r.servos) EXPECT_FALSE(s.torque);
+}
+
+TEST(FirmwareLoop, RefusesAnotherServoModelWithoutEnablingTorque) {
+  LoopRun r = run_loop("model", paper_config(1.0), {}, {}, nullptr, true, {{6, 1020}});
+  EXPECT_EQ(r.result.cause, StopCause::kWrongModel) << r.result.message;
+  EXPECT_EQ(exit_code(r.result.cause), 12);
+  for (const char* word : {"servo 6", "joint 6", "model number 1020", "expected 1040", "XH430-V350-R"})
+    EXPECT_NE(r.result.message.find(word), std::string::npos) << word << " not in: " << r.result.message;
+  EXPECT_EQ(r.result.steps_done, 0);
+  for (const auto& s : r.servos) {
+    EXPECT_EQ(s.torque_enables, 0u) << "servo " << s.id;
+    EXPECT_FALSE(s.torque);
+  }
+  EXPECT_EQ(r.servos[5].model_number, 1020);
 }
 
 TEST(FirmwareLoop, RefusesToStartAwayFromTheInitialShape) {

@@ -94,6 +94,8 @@ struct EmulatorOptions {
   double max_acceleration_rad_s2 = 0;   ///< physical acceleration limit of the outputs (0 = unlimited)
   int return_delay = -1;                ///< initial Return Delay Time (9) of every servo, 2 us units (-1: 250, factory)
   FaultConfig faults;                   ///< injected faults
+  /// Servos that report another model number: (ID, model number) pairs (default: every servo reports 1040).
+  std::vector<std::pair<int, int>> models;
 };
 
 /// A snapshot of one servo, for tests and for the simulated head pose.
@@ -110,6 +112,8 @@ struct ServoState {
   std::int32_t present_velocity = 0;  ///< Present Velocity (128), 0.229 rev/min
   std::int32_t goal_velocity = 0;     ///< Goal Velocity (104)
   std::int32_t goal_position = 0;     ///< Goal Position (116)
+  int model_number = 0;               ///< the model number it reports
+  std::size_t torque_enables = 0;     ///< how often its torque was switched on (0 -> 1) since the start
 };
 
 /// Counters of an Emulator.
@@ -134,6 +138,14 @@ class Emulator {
       : options_(options), chain_(options.ids, options.baud), rng_(options.faults.seed), start_(detail::monotonic_s()) {
     check_faults(options.faults);
     if (options.return_delay > 254) throw std::invalid_argument("return_delay = " + std::to_string(options.return_delay) + " is out of range: need 0 <= return_delay <= 254");
+    for (const auto& m : options.models) {
+      if (chain_.index_of(m.first) < 0)
+        throw std::invalid_argument("model of servo " + std::to_string(m.first) + ": no emulated servo has this ID");
+      if (m.second < 0 || m.second > 65535)
+        throw std::invalid_argument("model of servo " + std::to_string(m.first) + " = " + std::to_string(m.second) +
+                                    " is out of range: need 0..65535");
+      chain_.by_id(m.first).set_model_number(static_cast<std::uint16_t>(m.second));
+    }
     for (std::size_t i = 0; i < chain_.size(); ++i) {
       chain_.at(i).set_max_acceleration(options.max_acceleration_rad_s2);
       if (options.return_delay >= 0) {
@@ -230,6 +242,8 @@ class Emulator {
     st.present_velocity = s.get(*xh430::item_at(xh430::kPresentVelocity));
     st.goal_velocity = s.get(*xh430::item_at(xh430::kGoalVelocity));
     st.goal_position = s.get(*xh430::item_at(xh430::kGoalPosition));
+    st.model_number = s.model_number();
+    st.torque_enables = s.torque_enables();
     return st;
   }
   /// Snapshots of every servo in chain order.
@@ -512,6 +526,22 @@ inline std::vector<int> parse_id_list(const std::string& s) {
     if (id < 0 || id > kMaxId) throw std::invalid_argument("--ids: id " + std::to_string(id) + " is out of range: need 0..252");
   if (out.empty()) throw std::invalid_argument("--ids: empty list");
   return out;
+}
+
+/// Parses a "--model ID=NUM" value into (ID, model number). \throws std::invalid_argument naming the value.
+inline std::pair<int, int> parse_model(const std::string& v) {
+  const std::size_t eq = v.find('=');
+  auto bad = [&]() { return std::invalid_argument("--model " + v + ": need ID=NUM with ID 0..252 and NUM 0..65535"); };
+  if (eq == std::string::npos) throw bad();
+  try {
+    std::size_t u1 = 0, u2 = 0;
+    const std::string a = v.substr(0, eq), b = v.substr(eq + 1);
+    const int id = std::stoi(a, &u1), model = std::stoi(b, &u2);
+    if (u1 != a.size() || u2 != b.size() || id < 0 || id > kMaxId || model < 0 || model > 65535) throw bad();
+    return {id, model};
+  } catch (const std::logic_error&) {
+    throw bad();
+  }
 }
 
 /// Adds one fault spec to `f`: "drop=P", "crc=P", "garbage=P", "late=P" or "late=P:SECONDS",

@@ -83,6 +83,18 @@ class VirtualServo {
   /// Value of a named item as stored.
   std::int32_t get(const Item& it) const { return get_value(mem_.data() + it.address, it.size, it.is_signed); }
 
+  /// Makes the servo report `model` as its model number (Ping and Model Number, 0) from now on, also after a
+  /// Factory Reset: a servo of another model on the bus, to test the controller's model check. Only the number
+  /// changes; the control table and the behaviour stay the XH430-V350-R's.
+  void set_model_number(std::uint16_t model) {
+    model_number_ = model;
+    set_raw(xh430::kModelNumberAddr, 2, model);
+  }
+  /// The model number reported.
+  std::uint16_t model_number() const { return model_number_; }
+  /// How many times Torque Enable went from 0 to 1 (by any write, direct or indirect) since construction.
+  std::size_t torque_enables() const { return torque_enables_; }
+
   /// Sets the physical acceleration limit of the output in rad/s^2 (0 = unlimited).
   void set_max_acceleration(double rad_s2) { max_accel_ = rad_s2 > 0 ? rad_s2 * xh430::kPulsesPerRev / (2 * M_PI) : 0; }
   /// Places the output at `pulses` (test and set-up hook; the servo is at rest afterwards).
@@ -319,6 +331,7 @@ class VirtualServo {
     for (std::uint16_t i = 0; i < length; ++i) mem_[resolve(static_cast<std::uint16_t>(address + i))] = data[i];
     if (mem_[xh430::kBusWatchdog] != wd_before) last_instruction_ = now;
     if (!torque_before && torque()) {
+      ++torque_enables_;
       vel_ = 0;
       last_instruction_ = now;
     }
@@ -338,6 +351,7 @@ class VirtualServo {
     const std::uint8_t id = mem_[xh430::kId], baud = mem_[xh430::kBaudRate];
     for (const Item& it : xh430::kItems)
       if (it.area() == Area::kEeprom) set_raw(it.address, it.size, it.initial);
+    set_raw(xh430::kModelNumberAddr, 2, model_number_);  // a reset does not turn it into another model
     if (!reset_id) mem_[xh430::kId] = id;
     if (!reset_baud) mem_[xh430::kBaudRate] = baud;
   }
@@ -379,6 +393,8 @@ class VirtualServo {
   double tick_ms_ = 0;                                ///< Realtime Tick source
   std::uint16_t reg_address_ = 0;                     ///< registered write: address
   std::vector<std::uint8_t> reg_data_;                ///< registered write: bytes
+  std::uint16_t model_number_ = xh430::kModelNumber;  ///< what Ping and Model Number (0) report
+  std::size_t torque_enables_ = 0;                    ///< Torque Enable 0 -> 1 transitions
 };
 
 }  // namespace snakecpp::dynamixel

@@ -132,11 +132,13 @@ class FirmwareLoop {
     try {
       joints_.start();
     } catch (const StartError& e) {
-      res.cause = StopCause::kStartRefused;
+      res.cause = e.cause;
       res.message = e.what();
-      faults.note(0, 0, "start", "refused", e.what());
+      faults.note(0, 0, "start", e.cause == StopCause::kWrongModel ? "wrong_model" : "refused", e.what());
       res.faults = faults.rows();
-      res.safe_stop = joints_.safe_stop();
+      // A servo of another model gets nothing written (its control table may differ): no safe stop needed,
+      // nothing was switched on.
+      if (e.cause != StopCause::kWrongModel) res.safe_stop = joints_.safe_stop();
       finish(res, wall0);
       return res;
     }

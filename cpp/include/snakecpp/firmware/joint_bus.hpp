@@ -39,13 +39,17 @@
 #include "snakecpp/dynamixel/driver.hpp"
 #include "snakecpp/firmware/bus_config.hpp"
 #include "snakecpp/firmware/joint_map.hpp"
+#include "snakecpp/firmware/stop_cause.hpp"
 #include "snakecpp/types.hpp"
 
 namespace snakecpp::firmware {
 
 /// A start-up check failed (the message names the joint, the servo and the reason).
 struct StartError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  /// A refusal for `cause` (kStartRefused, or kWrongModel for a model-number mismatch).
+  explicit StartError(const std::string& what, StopCause why = StopCause::kStartRefused)
+      : std::runtime_error(what), cause(why) {}
+  StopCause cause;  ///< the exit cause it maps to
 };
 
 /// The driver settings for a [bus] section.
@@ -103,9 +107,13 @@ class JointBus {
       PingInfo info;
       BusStatus st = bus_.ping(id, &info);
       if (!st.ok()) refuse(s, "no answer to Ping: " + st.message());
+      // Every servo is checked before anything is written: a wrong model never gets its torque switched on.
       if (info.model_number != xh430::kModelNumber)
-        refuse(s, "model number " + std::to_string(info.model_number) + ", need " +
-                      std::to_string(xh430::kModelNumber) + " (XH430-V350-R)");
+        throw StartError("start refused: wrong servo model: " + map_.describe(s) + ": servo " + std::to_string(id) +
+                             " reports model number " + std::to_string(info.model_number) + ", expected " +
+                             std::to_string(xh430::kModelNumber) +
+                             " (XH430-V350-R); nothing was written, torque stays off on every servo",
+                         StopCause::kWrongModel);
     }
     for (int s = 0; s < m; ++s) {
       const std::uint8_t id = map_.id(s);

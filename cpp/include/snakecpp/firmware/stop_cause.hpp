@@ -6,7 +6,7 @@
 ///     return exit_code(c);          // 5
 ///     stop_cause_name(c);           // "servo_lost"
 ///
-/// Every cause except kFinished and kUsage/kStartRefused (nothing was moving yet) ends with the safe stop:
+/// Every cause except kFinished and kUsage/kStartRefused/kWrongModel (nothing was moving yet) ends with the safe stop:
 /// goal velocities 0, torque off, log flushed.
 namespace snakecpp::firmware {
 
@@ -24,6 +24,9 @@ enum class StopCause : int {
   kJointLimit = 9,       ///< a measured |phi_i| exceeded [bus] yaw_limit
   kBadCommand = 10,      ///< the controller produced a non-finite input (never sent)
   kLogError = 11,        ///< log.csv could not be written
+  kWrongModel = 12,      ///< a servo reported another model number than 1040 (XH430-V350-R); torque never enabled
+  kHomingFailed = 13,    ///< the homing move did not bring the joints to the start shape within its tolerance and time
+  kPoseSource = 14,      ///< the head pose source could not start (socket) or gave no pose before its start timeout
   kSigint = 130,         ///< SIGINT (128 + 2, the shell's convention)
   kSigterm = 143,        ///< SIGTERM (128 + 15)
 };
@@ -46,6 +49,9 @@ constexpr const char* stop_cause_name(StopCause c) {
     case StopCause::kJointLimit: return "joint_limit";
     case StopCause::kBadCommand: return "bad_command";
     case StopCause::kLogError: return "log_error";
+    case StopCause::kWrongModel: return "wrong_model";
+    case StopCause::kHomingFailed: return "homing_failed";
+    case StopCause::kPoseSource: return "pose_source";
     case StopCause::kSigint: return "sigint";
     case StopCause::kSigterm: return "sigterm";
   }
