@@ -27,6 +27,7 @@ def test_handcart_summary(run):
     assert s["max_position_error_after_grip"] < 3e-3
     assert s["max_orientation_error_after_grip"] < 3e-3
     assert s["max_relative_pose_deviation_after_grip"] < 4e-3
+    assert s["max_relative_orientation_deviation_after_grip"] < 2e-3  # measured 0.53 mrad
     assert s["steps_stopped"] < 10
     assert s["simulator_max_drift"] < 1e-9
     # Pushed 0.5 m straight ahead at the handle height.
@@ -62,3 +63,11 @@ def test_bad_config_names_the_key(tmp_path):
     p.write_text(text)
     with pytest.raises(ValueError, match=r"\[spatial\] pitch must have 6 values"):
         sp.simulate_handcart(p, tmp_path / "out")
+
+
+def test_relative_orientation_deviation_is_the_angle_between_relative_rotations():
+    head = np.array([[0, 0, 0.1, 0.0, 0.0, 0.0], [0.3, 0.1, 0.1, 0.0, 0.0, 0.7], [0.3, 0.1, 0.1, 0.0, 0.0, 0.7]])
+    tail = np.array([[0, -0.7, 0.1, 0.0, 0.0, 3.0], [0.3, -0.6, 0.1, 0.0, 0.0, 3.7], [0.3, -0.6, 0.1, 0.0, 0.25, 3.7]])
+    d = sp.relative_orientation_deviation(head, tail)
+    # Both turned by 0.7 about z: the relative orientation is unchanged; then the tail pitched by 0.25.
+    assert d[0] == 0 and d[1] == pytest.approx(0, abs=1e-7) and d[2] == pytest.approx(0.25, abs=1e-9)

@@ -82,13 +82,48 @@ def relative_pose_deviation(head: np.ndarray, tail: np.ndarray) -> np.ndarray:
     return out
 
 
-def simulate_handcart(config_path: str | Path, out_dir: str | Path) -> dict:
-    """Runs a [spatial] experiment (e.g. ``examples/handcart.toml``) in the 3D kinematic simulator.
+def relative_orientation_deviation(head: np.ndarray, tail: np.ndarray) -> np.ndarray:
+    """Per step: the rotation angle [rad] of R_h^T R_t relative to its first value (the relative orientation's drift)."""
+    out = np.empty(len(head))
+    first = None
+    for k, (h, t) in enumerate(zip(head, tail)):
+        rel = _rot(h[3:6]).T @ _rot(t[3:6])
+        if first is None:
+            first = rel
+        c = (np.trace(first.T @ rel) - 1.0) / 2.0
+        out[k] = math.acos(max(-1.0, min(1.0, c)))
+    return out
+
+
+def _rot(rpy) -> np.ndarray:
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+ENGINES = ("kinematic", "mujoco")
+
+
+def simulate_handcart(config_path: str | Path, out_dir: str | Path, engine: str = "kinematic",
+                      progress=None, duration: float | None = None) -> dict:
+    """Runs a [spatial] experiment (e.g. ``examples/handcart.toml``) in the 3D kinematic simulator, or with
+    ``engine="mujoco"`` on the MuJoCo handcart (:func:`snakecpp.mujoco.handcart.run_handcart`: the robot, the
+    forks and the cart; ``progress(done, total)`` and ``duration`` [s] are passed on; docs/handcart_mujoco.md).
 
     Writes ``out_dir/log.csv`` (columns: :func:`log_columns`, one row per control step, flushed as written) and
     ``out_dir/summary.json``; returns the summary: the errors after the grip, the deviation of the relative pose of
     the two control points after the grip, stops, the joint range, and the projection drift of the simulator.
     """
+    if engine not in ENGINES:
+        raise ValueError(f"engine = {engine!r} is not allowed: need one of {', '.join(ENGINES)}")
+    if engine == "mujoco":
+        from .mujoco.handcart import run_handcart  # imports mujoco only when asked for
+
+        return run_handcart(config_path, out_dir, progress=progress, duration=duration)
+    if duration is not None:
+        raise ValueError("duration: only the mujoco engine shortens a run; set [control] duration instead")
     cfg = load_config(str(config_path))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -121,6 +156,7 @@ def simulate_handcart(config_path: str | Path, out_dir: str | Path) -> dict:
     pos = [i for i in range(12) if i % 6 < 3]
     ang = [i for i in range(12) if i % 6 >= 3]
     rel = relative_pose_deviation(head[grip], tail[grip]) if grip.any() else np.zeros(0)
+    rot = relative_orientation_deviation(head[grip], tail[grip]) if grip.any() else np.zeros(0)
     summary = {
         "config": str(config_path),
         "engine": "spatial-kinematic",
@@ -133,6 +169,7 @@ def simulate_handcart(config_path: str | Path, out_dir: str | Path) -> dict:
         "max_position_error_after_grip": float(np.abs(err[grip][:, pos]).max()) if grip.any() else None,
         "max_orientation_error_after_grip": float(np.abs(err[grip][:, ang]).max()) if grip.any() else None,
         "max_relative_pose_deviation_after_grip": float(rel.max()) if rel.size else None,
+        "max_relative_orientation_deviation_after_grip": float(rot.max()) if rot.size else None,
         "steps_stopped": int(np.sum(stopped)),
         "max_abs_phi_bar": float(np.abs(phi).max()),
         "max_abs_yaw": float(np.abs(phi[:, :model.n]).max()),

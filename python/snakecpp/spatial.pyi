@@ -1,6 +1,6 @@
 """Type stubs of snakecpp.spatial (the 3D head-and-tail model, eqs. 22-25; docs/spatial_model.md)."""
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -92,4 +92,8 @@ class SpatialLoop:
 
 def log_columns(n: int, n_j: int) -> list[str]: ...
 def relative_pose_deviation(head: NDArray[np.float64], tail: NDArray[np.float64]) -> NDArray[np.float64]: ...
-def simulate_handcart(config_path: str | Path, out_dir: str | Path) -> dict[str, Any]: ...
+def relative_orientation_deviation(head: NDArray[np.float64], tail: NDArray[np.float64]) -> NDArray[np.float64]: ...
+ENGINES: tuple[str, ...]
+def simulate_handcart(config_path: str | Path, out_dir: str | Path, engine: str = "kinematic",
+                      progress: Callable[[int, int], None] | None = None,
+                      duration: float | None = None) -> dict[str, Any]: ...

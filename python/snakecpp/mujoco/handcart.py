@@ -71,6 +71,7 @@ ENGINE_KEYS = {
     "type": str, "timestep": float, "seed": int, "settle": float, "lift_angle": float, "friction": float,
     "link_mass": float, "wheel_mass": float, "wheel_radius": float, "stall_torque": float,
     "pitch_hinge_limit": float, "pitch_kp": float, "pitch_kv": float, "tail_feedback": str,
+    # "km": [k_m1, k_m2], eq. (17) on MuJoCo (read separately: a list), overriding [control] km
     "frames_every": float, "frame_width": int, "frame_height": int,
 }
 MOCAP_KEYS = {"rate": float, "noise": float, "angle_noise": float}
@@ -703,11 +704,11 @@ class HandcartBench:
         return best
 
     def render(self, path: Optional[str] = None, width: int = 640, height: int = 480,
-               distance: Optional[float] = None, elevation: float = -35.0, azimuth: float = 215.0) -> np.ndarray:
+               distance: Optional[float] = None, elevation: float = -18.0, azimuth: float = 60.0) -> np.ndarray:
         """Offscreen frame (planar bench's renderer, aimed at the robot's centre of mass); optionally a PNG."""
         from .render import render_frame, save_png
 
-        img = render_frame(self, width, height, distance if distance is not None else 1.6, elevation, azimuth)
+        img = render_frame(self, width, height, distance if distance is not None else 1.45, elevation, azimuth)
         if path is not None:
             save_png(path, img)
         return img
@@ -723,7 +724,7 @@ def extra_columns() -> list[str]:
     """Columns the MuJoCo handcart log adds to :func:`snakecpp.spatial.log_columns`."""
     return ["x_obj", "y_obj", "yaw_obj", "cart_slip", "slip_mean", "lift_min", "ground_max", "support_margin",
             "tail_model_gap", "f_h", "f_t", "grip_out_h", "grip_y_h", "grip_up_h", "grip_out_t", "grip_y_t",
-            "grip_up_t", "held"]
+            "grip_up_t", "held", "rel_pos_true", "rel_rot_true"]
 
 
 def run_handcart(config_path, out_dir, progress: Optional[Callable[[int, int], None]] = None,
@@ -740,7 +741,9 @@ def run_handcart(config_path, out_dir, progress: Optional[Callable[[int, int], N
     config_path = Path(config_path)
     cfg = sp.load_config(str(config_path))
     raw = _raw_sections(config_path)
-    engine = _typed("engine", raw.get("engine", {}), ENGINE_KEYS)
+    engine_table = dict(raw.get("engine", {}))
+    km = engine_table.pop("km", None)
+    engine = _typed("engine", engine_table, ENGINE_KEYS)
     if engine.get("type", "mujoco") != "mujoco":
         raise ValueError(f"[engine] type = {engine['type']!r}: this runner is the mujoco engine")
     mocap = _typed("mocap", raw.get("mocap", {}), MOCAP_KEYS, strict=False)
@@ -754,7 +757,14 @@ def run_handcart(config_path, out_dir, progress: Optional[Callable[[int, int], N
                          **{k: engine[k] for k in ("timestep", "lift_angle", "friction", "link_mass", "wheel_mass",
                                                    "wheel_radius", "stall_torque", "pitch_kp") if k in engine})
     model = cfg.model()
-    ctrl = sp.SpatialController(model, cfg.gains())
+    gains = cfg.gains()
+    if km is not None:
+        if (not isinstance(km, list) or len(km) != 2 or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                                 and math.isfinite(v) and v >= 0 for v in km)):
+            raise ValueError(f"[engine] km = {km!r}: expected two finite numbers >= 0 (k_m1, k_m2 of eq. 17)")
+        gains.km = [float(v) for v in km]
+        gains.validate()
+    ctrl = sp.SpatialController(model, gains)
     modes = np.asarray(cfg.modes(), dtype=bool)
     bench = HandcartBench(cfg, params, cart, seed=engine.get("seed", 0), mocap_rate=mocap.get("rate", 120.0),
                           mocap_noise=mocap.get("noise", 0.001), mocap_angle_noise=mocap.get("angle_noise", 0.002))
@@ -777,7 +787,8 @@ def run_handcart(config_path, out_dir, progress: Optional[Callable[[int, int], N
     n, n_j = model.n, model.n_j
     cols = sp.log_columns(n, n_j) + extra_columns()
     hist = {k: [] for k in ("t", "head", "tail", "err", "phi", "stopped", "mode", "cart", "held", "slip", "wd",
-                            "margin", "gap", "force", "off")}
+                            "margin", "gap", "force", "off", "rel_true", "rot_true")}
+    rel_ref = None  # relative pose of the true (noise-free) control points at grip_time
     mode, stopped, next_frame = 0, False, 0.0
     wall = time.perf_counter()
     with open(out / "log.csv", "w", newline="") as f:
@@ -818,23 +829,38 @@ def run_handcart(config_path, out_dir, progress: Optional[Callable[[int, int], N
                         and np.all(off[:, 2] <= r) and np.all(np.abs(off[:, 1]) < bench.handle_half_length))
             margin = bench.support_margin()
             gap = float(np.linalg.norm(w_fk[6:9] - tail_m[:3]))
+            # The relative pose of the two control points from the physics (no mocap noise), after the step.
+            th, tt = bench.true_head(), bench.true_tail()
+            Rh, Rt = rot_rpy(th[3:]), rot_rpy(tt[3:])
+            rel_now = (Rh.T @ (tt[:3] - th[:3]), Rh.T @ Rt)
+            if rel_ref is None and t + dt >= cfg.grip_time - 1e-9:
+                rel_ref = rel_now
+            if rel_ref is not None:
+                rel_true = float(np.linalg.norm(rel_now[0] - rel_ref[0]))
+                rot_true = float(math.acos(max(-1.0, min(1.0, (np.trace(rel_ref[1].T @ rel_now[1]) - 1) / 2))))
+            else:
+                rel_true = rot_true = float("nan")
             row_rec = {"t": t, "head": head_m, "tail": tail_m, "w_d": w_d, "error": rec["error"], "phi_bar": q_m,
                        "u": u, "mode": mode, "grounded": g, "V_m": rec["V_m"], "V_u": rec["V_u"], "stopped": stopped,
                        "slip": slip, "status": rec["status"]}
             extra = [cp[0], cp[1], cp[2], bench.cart_slip(), slip_mean, lift_min, float(hts[g].max()), margin, gap,
-                     force[0], force[1], *off[0], *off[1], 1.0 if held else 0.0]
+                     force[0], force[1], *off[0], *off[1], 1.0 if held else 0.0, rel_true, rot_true]
             w.writerow(sp._row(row_rec) + [f"{float(v):.9g}" for v in extra])
             f.flush()
             for key, val in (("t", t), ("head", head_m), ("tail", tail_m), ("err", rec["error"]), ("phi", q_m),
                              ("stopped", stopped), ("mode", mode), ("cart", cp), ("held", held), ("slip", slip_mean),
-                             ("wd", w_d), ("margin", margin), ("gap", gap), ("force", force), ("off", off)):
+                             ("wd", w_d), ("margin", margin), ("gap", gap), ("force", force), ("off", off),
+                             ("rel_true", rel_true), ("rot_true", rot_true)):
                 hist[key].append(val)
             if progress and every > 0 and ((k + 1) % every == 0 or k + 1 == steps):
                 progress(k + 1, steps)
     wall = time.perf_counter() - wall
+    if fe > 0:
+        bench.render(str(frame_dir / f"frame_{steps:05d}.png"), *size)  # the end state
     summary = summarize_handcart(hist, cfg, bench)
     summary.update({"config": str(config_path), "engine": "mujoco", "steps": steps, "wall_time": wall,
-                    "candidates": int(len(modes)), "tail_feedback": tail_feedback})
+                    "candidates": int(len(modes)), "tail_feedback": tail_feedback,
+                    "km": [float(v) for v in gains.km]})
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     (out / "mujoco.json").write_text(json.dumps({
         "timestep": params.timestep, "pitch_hinge_limit": params.pitch_hinge_limit,
@@ -845,22 +871,9 @@ def run_handcart(config_path, out_dir, progress: Optional[Callable[[int, int], N
     return summary
 
 
-def relative_orientation_deviation(head: np.ndarray, tail: np.ndarray) -> np.ndarray:
-    """Per step: the angle [rad] of (R_h^T R_t) relative to its first value (the relative orientation's drift)."""
-    out = np.empty(len(head))
-    first = None
-    for k, (h, t) in enumerate(zip(head, tail)):
-        rel = rot_rpy(h[3:6]).T @ rot_rpy(t[3:6])
-        if first is None:
-            first = rel
-        c = (np.trace(first.T @ rel) - 1.0) / 2.0
-        out[k] = math.acos(max(-1.0, min(1.0, c)))
-    return out
-
-
 def summarize_handcart(hist: dict, cfg, bench: HandcartBench) -> dict:
     """The run's numbers: errors, the relative pose of the two control points, the cart's tracking, the grip."""
-    from ..spatial import relative_pose_deviation
+    from ..spatial import relative_orientation_deviation, relative_pose_deviation
 
     t = np.asarray(hist["t"])
     head, tail, err = np.asarray(hist["head"]), np.asarray(hist["tail"]), np.asarray(hist["err"])
@@ -893,12 +906,162 @@ def summarize_handcart(hist: dict, cfg, bench: HandcartBench) -> dict:
             "max_cart_yaw_deviation": float(np.abs(_wrap(cart[grip][:, 2] - c0[2])).max()),
             "held_fraction_after_grip": float(held[grip].mean()),
             "first_step_not_held_after_grip": (float(t[grip][~held[grip]][0]) if (~held[grip]).any() else None),
-            "min_grip_force_after_grip": [float(v) for v in np.asarray(hist["force"])[grip].min(axis=0)],
+            "max_relative_pose_deviation_true_after_grip": float(np.nanmax(np.asarray(hist["rel_true"])[grip])),
+            "p95_relative_pose_deviation_true_after_grip": float(np.nanpercentile(np.asarray(hist["rel_true"])[grip], 95)),
+            "max_relative_orientation_deviation_true_after_grip": float(np.nanmax(np.asarray(hist["rot_true"])[grip])),
+            "p95_relative_pose_deviation_after_grip": float(np.percentile(rel, 95)),
+            "contact_fraction_after_grip": [float(v) for v in (np.asarray(hist["force"])[grip] > 0).mean(axis=0)],
+            "mean_grip_force_after_grip": [float(v) for v in np.asarray(hist["force"])[grip].mean(axis=0)],
+            "max_grip_force": [float(v) for v in np.asarray(hist["force"]).max(axis=0)],
             "max_grip_offset_after_grip": [float(v) for v in np.abs(np.asarray(hist["off"])[grip]).max(axis=0).max(axis=0)],
         })
-    s.update({"min_support_margin": float(np.min(hist["margin"])),
+    margin = np.asarray(hist["margin"])
+    s.update({"min_support_margin": float(np.min(margin)),
+              "steps_support_margin_negative": int(np.sum(margin < 0)),
+              "times_stopped": [float(v) for v in t[np.asarray(hist["stopped"], dtype=bool)]],
               "mean_slip": float(np.mean(hist["slip"])),
               "max_tail_model_gap": float(np.max(hist["gap"])),
               "final_head": [float(v) for v in head[-1]], "final_tail": [float(v) for v in tail[-1]],
               "final_cart": [float(v) for v in cart[-1]], "cart_start": [float(v) for v in cart[0]]})
     return s
+
+
+# ---------------------------------------------------------------------------------------------------------- plots
+def read_columns(run_dir) -> dict:
+    """log.csv of a run as {column: float array} (``grounded`` as an (steps, n) bool array)."""
+    with open(Path(run_dir) / "log.csv") as f:
+        rows = list(csv.reader(f))
+    head, body = rows[0], rows[1:]
+    out = {}
+    for j, name in enumerate(head):
+        if name == "grounded":
+            out[name] = np.array([[c == "1" for c in r[j]] for r in body], dtype=bool)
+        elif name == "status":
+            out[name] = np.array([r[j] for r in body])
+        else:
+            out[name] = np.array([float(r[j]) for r in body])
+    return out
+
+
+def plot_handcart(run_dir, fig_dir=None, prefix: str = "handcart_", kinematic_dir=None, config=None) -> list[str]:
+    """Fig. 8-like panels of a handcart run: paths (top view), errors and the cart, joint angles.
+
+    Writes ``<prefix>paths.png``, ``<prefix>errors.png``, ``<prefix>joints.png`` into ``fig_dir`` (default: the run
+    directory) and returns their paths. ``kinematic_dir`` (a kinematic run of the same config) is drawn in grey;
+    ``config`` (the TOML) adds the body outline at the start and the end to the paths panel.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..spatial import relative_orientation_deviation, relative_pose_deviation
+
+    d = read_columns(run_dir)
+    k = read_columns(kinematic_dir) if kinematic_dir else None
+    fig_dir = Path(fig_dir) if fig_dir else Path(run_dir)
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    t = d["t"]
+    files = []
+
+    # Paths, top view.
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=90)
+    if config is not None:
+        from .. import spatial as sp
+
+        cfg = sp.load_config(str(config))
+        m = cfg.model()
+        nj = m.n_j
+        for idx, style in ((0, ":"), (len(t) - 1, "-")):
+            head = [d[f"{p}_h"][idx] for p in ("x", "y", "z", "roll", "pitch", "yaw")]
+            q = [d[f"phi_{i}"][idx] for i in range(nj)]
+            pts = np.asarray(m.body_points(head, q))
+            ax.plot(pts[:, 0], pts[:, 1], style, color="0.45", lw=1.2,
+                    label="body, t = 0" if idx == 0 else f"body, t = {t[idx]:.0f} s")
+    if k is not None:
+        ax.plot(k["x_h"], k["y_h"], color="0.7", lw=3, label="kinematic head / tail")
+        ax.plot(k["x_t"], k["y_t"], color="0.7", lw=3)
+    ax.plot(d["wd_0"], d["wd_1"], "k--", lw=1, label="targets")
+    ax.plot(d["wd_6"], d["wd_7"], "k--", lw=1)
+    ax.plot(d["x_h"], d["y_h"], color="C3", lw=1.2, label="head (mocap)")
+    ax.plot(d["x_t"], d["y_t"], color="C0", lw=1.2, label="tail (mocap)")
+    ax.plot(d["x_obj"], d["y_obj"], color="C2", lw=1.5, label="cart")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("Handcart on MuJoCo: paths (top view)")
+    ax.legend(fontsize=7, loc="center left")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    files.append(str(fig_dir / f"{prefix}paths.png"))
+    fig.savefig(files[-1])
+    plt.close(fig)
+
+    # Errors, relative pose, cart.
+    grip = t >= t[0]  # the deviation is measured from the first row; the run's summary uses grip_time
+    head = np.stack([d[f"{p}_h"] for p in ("x", "y", "z", "roll", "pitch", "yaw")], axis=1)
+    tail = np.stack([d[f"{p}_t"] for p in ("x", "y", "z", "roll", "pitch", "yaw")], axis=1)
+    fig, axs = plt.subplots(4, 1, figsize=(6.4, 8.0), dpi=90, sharex=True)
+    names = ["x", "y", "z", "R", "P", "Y"]
+    for i in range(3):
+        axs[0].plot(t, 1e3 * d[f"e_{i}"], lw=0.8, label=f"head {names[i]}")
+        axs[0].plot(t, 1e3 * d[f"e_{i + 6}"], lw=0.8, ls="--", label=f"tail {names[i]}")
+        axs[1].plot(t, 1e3 * d[f"e_{i + 3}"], lw=0.8, label=f"head {names[i + 3]}")
+        axs[1].plot(t, 1e3 * d[f"e_{i + 9}"], lw=0.8, ls="--", label=f"tail {names[i + 3]}")
+    axs[0].set_ylabel("position error [mm]")
+    axs[1].set_ylabel("angle error [mrad]")
+    for a in axs[:2]:
+        a.legend(fontsize=6, ncol=6, loc="upper left")
+    g = t >= 5.0 if t[-1] > 5.0 else grip
+    rel = np.full(len(t), np.nan)
+    rot = np.full(len(t), np.nan)
+    rel[g] = relative_pose_deviation(head[g], tail[g])
+    rot[g] = relative_orientation_deviation(head[g], tail[g])
+    axs[2].plot(t, 1e3 * rel, color="C4", lw=0.6, alpha=0.5, label="tail in head frame, mocap: |change| [mm]")
+    axs[2].plot(t, 1e3 * rot, color="C5", lw=0.6, alpha=0.5, label="relative orientation, mocap [mrad]")
+    if "rel_pos_true" in d:
+        axs[2].plot(t, 1e3 * d["rel_pos_true"], color="C4", lw=1.2, label="tail in head frame, physics [mm]")
+        axs[2].plot(t, 1e3 * d["rel_rot_true"], color="C5", lw=1.2, label="relative orientation, physics [mrad]")
+    if k is not None:
+        kh = np.stack([k[f"{p}_h"] for p in ("x", "y", "z", "roll", "pitch", "yaw")], axis=1)
+        kt = np.stack([k[f"{p}_t"] for p in ("x", "y", "z", "roll", "pitch", "yaw")], axis=1)
+        kg = k["t"] >= 5.0
+        axs[2].plot(k["t"][kg], 1e3 * relative_pose_deviation(kh[kg], kt[kg]), color="0.6", lw=1.5,
+                    label="kinematic [mm]")
+    axs[2].set_ylabel("relative pose")
+    axs[2].legend(fontsize=6, loc="upper left")
+    c0 = np.argmax(g)
+    travel_target = d["wd_0"] - d["wd_0"][c0]
+    axs[3].plot(t, 1e3 * (d["x_obj"] - d["x_obj"][c0] - travel_target), label="cart travel - target [mm]")
+    axs[3].plot(t, 1e3 * (d["y_obj"] - d["y_obj"][c0]), label="cart lateral [mm]")
+    axs[3].plot(t, 1e3 * _wrap(d["yaw_obj"] - d["yaw_obj"][c0]), label="cart yaw [mrad]")
+    axs[3].set_ylabel("cart")
+    axs[3].legend(fontsize=6, loc="upper left")
+    axs[3].set_xlabel("t [s]")
+    for a in axs:
+        a.grid(alpha=0.3)
+        a.axvline(5.0, color="0.5", lw=0.6)
+    fig.tight_layout()
+    files.append(str(fig_dir / f"{prefix}errors.png"))
+    fig.savefig(files[-1])
+    plt.close(fig)
+
+    # Joint angles.
+    nj = sum(1 for c in d if c.startswith("phi_"))
+    n = d["grounded"].shape[1]
+    fig, axs = plt.subplots(2, 1, figsize=(6.4, 5.0), dpi=90, sharex=True)
+    for i in range(n):
+        axs[0].plot(t, d[f"phi_{i}"], lw=0.7)
+    for i in range(n, nj):
+        axs[1].plot(t, d[f"phi_{i}"], lw=0.8, label=f"phi_{i}")
+    axs[0].set_ylabel("yaw joints [rad]")
+    axs[1].set_ylabel("raised pitch joints [rad]")
+    axs[1].legend(fontsize=6, ncol=6)
+    axs[1].set_xlabel("t [s]")
+    for a in axs:
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+    files.append(str(fig_dir / f"{prefix}joints.png"))
+    fig.savefig(files[-1])
+    plt.close(fig)
+    return files

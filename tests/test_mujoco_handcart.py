@@ -1,0 +1,193 @@
+"""The handcart of Section VI-B on MuJoCo (snakecpp.mujoco.handcart): the model (robot with raised head and tail,
+forks, cart with free wheels and a handle), the lift of middle wheels, the target, and a short closed-loop run."""
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import snakecpp.spatial as sp
+
+mujoco = pytest.importorskip("mujoco")
+from snakecpp.mujoco import handcart as hc  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "examples" / "handcart.toml"
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return sp.load_config(str(EXAMPLE))
+
+
+@pytest.fixture(scope="module")
+def bench(cfg):
+    return hc.HandcartBench(cfg)
+
+
+def _name(m, kind, i):
+    return mujoco.mj_id2name(m, kind, i)
+
+
+def test_model_has_the_cart_its_wheels_the_handle_and_the_raised_joints(cfg, bench):
+    m = bench.model
+    J, B, G = mujoco.mjtObj.mjOBJ_JOINT, mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_GEOM
+    # The cart: a free body with two hinged (passive, unactuated) wheels and two ball casters.
+    cart = mujoco.mj_name2id(m, B, "cart")
+    assert cart >= 0 and m.body_parentid[cart] == 0
+    assert m.jnt_type[m.body_jntadr[cart]] == mujoco.mjtJoint.mjJNT_FREE
+    for side in ("l", "r"):
+        j = mujoco.mj_name2id(m, J, f"cart_axle_{side}")
+        assert j >= 0 and m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE
+        assert m.body_parentid[m.jnt_bodyid[j]] == cart
+        assert not np.any(m.actuator_trnid[:, 0] == j)  # free: no actuator drives it
+        assert mujoco.mj_name2id(m, G, f"cart_caster_{side}") >= 0
+    # The handle: a horizontal capsule perpendicular to the travel at the handle height (+ the wheel radius).
+    h = mujoco.mj_name2id(m, G, "cart_handle")
+    assert m.geom_type[h] == mujoco.mjtGeom.mjGEOM_CAPSULE and m.geom_bodyid[h] == cart
+    bench.reset(*cfg.initial_state(), settle=0.0)
+    d = bench.data
+    axis = d.geom_xmat[h].reshape(3, 3)[:, 2]
+    assert abs(axis[2]) < 1e-9 and abs(axis[0]) < 1e-9
+    assert d.geom_xpos[h][2] == pytest.approx(cfg.handle_height + bench.params.wheel_radius, abs=1e-9)
+    # Both grip points of the grip pose lie on the pipe's axis.
+    c = d.geom_xpos[h]
+    for g in (bench.grip_head, bench.grip_tail):
+        p = np.asarray(g) + [0, 0, bench.params.wheel_radius]
+        r = p - c
+        assert np.linalg.norm(r - (r @ axis) * axis) < 1e-9
+        assert abs(r @ axis) < bench.handle_half_length - 0.05
+    # The robot: every pitch joint is a position servo; the raised ones start at the config's angles.
+    model = cfg.model()
+    assert list(bench.raised_pitch) == [0, 1, 2, 11, 12, 13]
+    assert np.allclose(bench.pitch_angles()[bench.raised_pitch], cfg.pitch, atol=1e-12)
+    for i in bench.raised_pitch:
+        j = bench.pitch_joints[i]
+        assert m.jnt_range[j][1] >= max(abs(v) for v in cfg.pitch) + 0.1
+    assert model.n_j == len(bench.joint_angles()) == 21
+    # Forks on the two end links, colliding with the handle; the handle never touches a tyre sphere.
+    for e, link in (("h", "link_0"), ("t", f"link_{2 * model.n - 1}")):
+        for part in ("back", "floor", "lip", "arm"):
+            g = mujoco.mj_name2id(m, G, f"fork_{e}_{part}")
+            assert _name(m, B, m.geom_bodyid[g]) == link
+            assert (m.geom_contype[g] & m.geom_conaffinity[h]) or (m.geom_contype[h] & m.geom_conaffinity[g])
+    tyre = bench.tyre_geoms[0, 0]
+    assert not ((m.geom_contype[tyre] & m.geom_conaffinity[h]) or (m.geom_contype[h] & m.geom_conaffinity[tyre]))
+
+
+def test_placement_matches_the_spatial_model(cfg, bench):
+    head, q = cfg.initial_state()
+    bench.reset(head, q, settle=0.0)
+    model = cfg.model()
+    assert np.allclose(bench.true_head(), head, atol=1e-9)
+    tail = np.asarray(model.tail_pose(head, q))
+    got = bench.true_tail()
+    assert np.allclose(got[:3], tail[:3], atol=1e-9)
+    assert np.allclose(hc._wrap(got[3:] - tail[3:]), 0, atol=1e-9)
+    axles = bench.data.site_xpos[bench.axle_sites] - [0, 0, bench.params.wheel_radius]
+    assert np.allclose(axles, model.wheel_positions(head, q), atol=1e-9)
+    assert np.allclose(bench.joint_angles(), q, atol=hc.ENCODER_RESOLUTION)
+
+
+def test_settled_robot_stands_and_lifted_middle_wheels_rise(cfg, bench):
+    head, q = cfg.initial_state()
+    bench.reset(head, q, settle=0.4)
+    # Standing on its middle wheels: the raised parts stay within a few mm / mrad of the model's pose.
+    assert np.abs(bench.true_head()[:3] - head[:3]).max() < 3e-3
+    assert np.abs(hc._wrap(bench.true_head()[3:] - head[3:])).max() < 0.01
+    h = bench.wheel_heights()
+    assert h[[0, 1, 12, 13, 14]].min() > 0.05  # under the raised parts
+    assert np.abs(h[2:12]).max() < 1e-3
+    assert bench.support_margin() > 0.03
+    # A mode of the handcart: middle wheels lift by about lift_height, the raised ends barely move.
+    modes = np.asarray(cfg.modes(), dtype=bool)
+    g = modes[10]
+    assert not g.all()
+    before = np.concatenate([bench.true_head(), bench.true_tail()])
+    bench.command(np.zeros(21), g)
+    bench.step(0.5)
+    h = bench.wheel_heights()
+    lifted = [i for i in range(2, 12) if not g[i]]
+    assert h[lifted].min() > 0.6 * bench.params.lift_height
+    assert np.abs(h[[i for i in range(2, 12) if g[i]]]).max() < 1e-3
+    after = np.concatenate([bench.true_head(), bench.true_tail()])
+    assert np.abs((after - before)[[0, 1, 2, 6, 7, 8]]).max() < 3e-3
+
+
+def test_middle_lift_on_a_straight_middle_is_the_papers_pattern():
+    n, l, a = 15, 0.0685, math.radians(2.0)
+    H = 2 * l * math.sin(a)
+    g = np.ones(n, dtype=bool)
+    g[6] = False
+    off = hc.middle_lift(n, l, np.zeros(n), g, 2, 11, H, track=0.026, limit=0.6)
+    # +a, -2a, +a on pitch joints 5, 6, 7 (first order: 2 l sin a ~ 2 l a), nothing elsewhere.
+    assert off[5] == pytest.approx(a, rel=0.02) and off[7] == pytest.approx(a, rel=0.02)
+    assert off[6] == pytest.approx(-2 * a, rel=0.02)
+    assert np.abs(np.delete(off, [5, 6, 7])).max() < 1e-3 * a
+    # Next to the raised head: lifting wheel 3 puts +a on pitch joint 2 (the head keeps its pose).
+    g = np.ones(n, dtype=bool)
+    g[3] = False
+    off = hc.middle_lift(n, l, np.zeros(n), g, 2, 11, H, track=0.026, limit=0.6)
+    assert off[2] == pytest.approx(a, rel=0.02) and off[3] == pytest.approx(-2 * a, rel=0.02)
+    # Next to the raised tail: lifting wheel 10 tilts the last middle link; pitch joint 11 cancels it.
+    g = np.ones(n, dtype=bool)
+    g[10] = False
+    off = hc.middle_lift(n, l, np.zeros(n), g, 2, 11, H, track=0.026, limit=0.6)
+    assert off[9] == pytest.approx(a, rel=0.02) and off[10] == pytest.approx(-2 * a, rel=0.02)
+    assert off[11] == pytest.approx(a, rel=0.05)
+    assert np.all(hc.middle_lift(n, l, np.zeros(n), np.ones(n, dtype=bool), 2, 11, H, 0.026, 0.6) == 0)
+
+
+def test_target_matches_the_kinematic_loop(cfg):
+    target = hc.HandcartTarget(cfg)
+    loop = sp.SpatialLoop(cfg)
+    worst = 0.0
+    for _ in range(300):  # through the grip (5 s) and into the push
+        rec = loop.step()
+        w, _ = target.at(rec["t"])
+        worst = max(worst, float(np.abs(w - rec["w_d"]).max()))
+    assert worst < 1e-12
+    w_end, rate = target.at(1e3)
+    assert np.all(rate == 0) and w_end[0] - target.at(0)[0][0] == pytest.approx(cfg.distance)
+
+
+def test_bad_input_names_the_field(tmp_path, cfg, bench):
+    with pytest.raises(ValueError, match="object.mass"):
+        hc.CartParams(mass=-1.0)
+    with pytest.raises(ValueError, match="u must be finite"):
+        bench.command(np.full(21, np.nan), np.ones(15, dtype=bool))
+    with pytest.raises(ValueError, match="u has shape"):
+        bench.command(np.zeros(15), np.ones(15, dtype=bool))
+    with pytest.raises(ValueError, match="pitch_hinge_limit"):
+        hc.HandcartBench(cfg, hc.RobotParams(n=15, pitch_hinge_limit=0.5))
+    text = EXAMPLE.read_text()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("pitch_kv = 3.0", "pitch_kv = 3.0\nwheel_colour = 1.0"))
+    with pytest.raises(ValueError, match=r"\[engine\] wheel_colour: unknown key"):
+        hc.run_handcart(bad, tmp_path / "out", duration=0.05)
+    bad.write_text(text.replace("tail_reach = 0.05", "tail_reach = -0.05"))
+    with pytest.raises(ValueError, match="object.tail_reach"):
+        hc.run_handcart(bad, tmp_path / "out", duration=0.05)
+    with pytest.raises(ValueError, match="engine"):
+        sp.simulate_handcart(EXAMPLE, tmp_path / "out", engine="bullet")
+
+
+@pytest.mark.slow
+def test_short_handcart_run_pushes_the_cart_and_keeps_the_relative_pose(tmp_path):
+    out = tmp_path / "run"
+    s = sp.simulate_handcart(EXAMPLE, out, engine="mujoco", duration=12.0)
+    assert s["engine"] == "mujoco" and s["steps"] == 240
+    assert json.loads((out / "summary.json").read_text()) == s
+    # The cart moved forward with the target (7 s of the 55 s push: 64 mm) and stayed in the forks.
+    assert s["cart_travel_target"] == pytest.approx(0.5 * 7 / 55, rel=1e-3)
+    assert s["cart_travel"] > 0.8 * s["cart_travel_target"]
+    assert s["max_cart_travel_error"] < 0.01
+    assert s["max_cart_lateral_deviation"] < 0.01
+    assert s["held_fraction_after_grip"] == 1.0
+    # The two control points kept their relative pose (mocap noise: 1 mm, 2 mrad) and tracked the target.
+    assert s["max_relative_pose_deviation_after_grip"] < 0.015
+    assert s["max_position_error_after_grip"] < 0.015
+    header = (out / "log.csv").read_text().splitlines()[0].split(",")
+    assert header == sp.log_columns(15, 21) + hc.extra_columns()
+    assert {"x_obj", "y_obj", "slip"} <= set(header)
