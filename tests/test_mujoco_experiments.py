@@ -4,7 +4,6 @@ The bounds are the measured values of docs/mujoco.md with a margin; what is asse
 while the controller is healthy (before the kinematic run itself breaks the joint limit, see DESIGN.md).
 """
 import math
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -60,10 +59,8 @@ def test_section_v_tracking_on_mujoco(tmp_path):
 
 
 def test_section_vi_a_caging_transport_on_mujoco(tmp_path):
-    config = tmp_path / "caging_object.toml"
-    shutil.copy(EXAMPLES / "caging.toml", config)
-    with open(config, "a") as f:
-        f.write("\n[object]\nradius = 0.05\nmass = 0.2\n")
+    config = EXAMPLES / "caging.toml"
+    assert "[object]" in config.read_text()  # the example carries its cylinder (radius 5 cm, 0.2 kg)
     kin, mj, lk, lm = _run_both(config, tmp_path)
     assert {"x_obj", "y_obj", "caged"} <= set(lm.columns)
     report = __import__("json").loads((tmp_path / "mujoco" / "mujoco.json").read_text())

@@ -305,8 +305,12 @@ EXAMPLES = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "
 
 
 def _caging_config(extra: str):
+    """examples/caging.toml with ``extra`` appended; its own [object] is dropped when ``extra`` brings one."""
     with open(os.path.join(EXAMPLES, "caging.toml")) as f:
-        return snakecpp._core.parse_config(f.read() + "\n" + extra, "caging+extra")
+        text = f.read()
+    if "[object]" in extra:
+        text = text.split("[object]")[0]
+    return snakecpp._core.parse_config(text + "\n" + extra, "caging+extra")
 
 
 @pytest.mark.parametrize(
@@ -318,6 +322,8 @@ def _caging_config(extra: str):
         ("[object]\nradius = -0.05\n", r"object.radius = -0.05 is out of range"),
         ("[object]\nradius = 0.5\n", r"object.radius = 0.5 does not fit inside the initial body: need <= "),
         ("[object]\nx = 0.1\n", r"\[object\] x and y go together"),
+        ("[engine]\nlift_hold = 2.0\n", r"\[engine\] lift_hold = 2.0 is out of range: need 0 <= lift_hold <= 1 s"),
+        ("[engine]\nsupport_margin = 0.5\n", r"\[engine\] support_margin = 0.5 is out of range"),
     ],
 )
 def test_runner_rejects_bad_sections_by_name(tmp_path, extra, message):
@@ -336,3 +342,78 @@ def test_runner_places_the_object_inside_the_body():
     p = default_object_position(planar, HEAD0, PHI_CAGING, 0.05, 0.02)
     assert inside(body_loop(planar, HEAD0, PHI_CAGING), p)
     np.testing.assert_allclose(p, [0.267, 0.304], atol=0.01)
+
+
+# ------------------------------------------------------------------------------- support-margin filter loop
+def _kinematic_pair(config_name, steps, min_margin=None):
+    """MarginLoop next to the C++ ControlLoop on the kinematic simulator, each closing its own loop."""
+    from snakecpp.mujoco.loop import MarginLoop
+
+    cfg = snakecpp._core.load_config(os.path.join(EXAMPLES, config_name))
+    ref = snakecpp._core.ControlLoop(cfg)
+    mine = MarginLoop(cfg, min_margin, RobotParams().wheel_track)
+    sim = snakecpp._core.KinematicSimulator(ref.model, cfg.substeps)
+    out = []
+    for loop in (ref, mine):
+        head, phi = (np.asarray(x, float) for x in loop.initial_state())
+        rows = []
+        for _ in range(steps):
+            r = loop.step(head, phi)
+            rows.append((r.mode, np.asarray(r.u, float).copy(), np.asarray(r.grounded, bool).copy()))
+            head, phi, _ = sim.step(head, phi, r.u, r.grounded, cfg.dt)
+            head, phi = np.asarray(head, float), np.asarray(phi, float)
+        out.append(rows)
+    return mine, out
+
+
+@pytest.mark.parametrize("config_name", ["tracking.toml", "tracking_paper.toml", "caging.toml"])
+def test_margin_loop_without_filter_is_the_cpp_loop(config_name):
+    # 3 mode selections (t_sigma = 2 s): same modes and inputs step for step, so the Python loop adds nothing but
+    # the filter.
+    _, (ref, mine) = _kinematic_pair(config_name, 100)
+    for k, (a, b) in enumerate(zip(ref, mine)):
+        assert a[0] == b[0], f"step {k}: mode {a[0]} vs {b[0]}"
+        np.testing.assert_allclose(b[1], a[1], atol=1e-9, rtol=0, err_msg=f"step {k}")
+
+
+def test_margin_filter_leaves_out_the_modes_that_cannot_stand():
+    from snakecpp.mujoco.lifting import support_margin
+    from snakecpp.mujoco.loop import MarginLoop
+
+    cfg = snakecpp._core.load_config(os.path.join(EXAMPLES, "caging.toml"))
+    loop = MarginLoop(cfg, 0.01, RobotParams().wheel_track)
+    m = loop.margins(PHI_CAGING)
+    assert len(m) == 80
+    # docs/mujoco.md: in the caging shape 4 candidates have the centre of mass outside their support polygon and
+    # 10 more within 2.2 mm of its edge (9 of these 14 put a lifted wheel on the floor on MuJoCo); the next
+    # candidates have 15.7 mm, so a 10 mm margin drops exactly these 14.
+    assert (m < 0).sum() == 4 and (m < 0.0025).sum() == 14 and (m < 0.015).sum() == 14
+    ok = loop.allowed(PHI_CAGING)
+    assert loop.candidates_ok == len(ok) == (m >= 0.01).sum() < 80
+    r = loop.step(HEAD0, PHI_CAGING)
+    assert r.selected and r.mode in ok
+    p = RobotParams()
+    assert support_margin(9, L, PHI_CAGING, r.grounded, p.wheel_track, p.link_mass, p.wheel_mass) >= 0.01
+    # On a straight body no margin exceeds the tyre track (26 mm), so nothing passes 5 cm: the loop falls back to
+    # the best-margin candidates instead of stopping.
+    loop = MarginLoop(cfg, 0.05, RobotParams().wheel_track)
+    straight = np.zeros(9)
+    m = loop.margins(straight)
+    assert m.max() <= RobotParams().wheel_track
+    ok = loop.allowed(straight)
+    assert loop.candidates_ok == 0 and loop.fallbacks == 1 and len(ok) >= 1
+    assert m[ok].min() >= m.max() - 0.005
+
+
+def test_margin_loop_refuses_keys_it_cannot_mirror():
+    from snakecpp.mujoco.loop import MarginLoop
+
+    with open(os.path.join(EXAMPLES, "tracking.toml")) as f:
+        text = f.read()
+    if "predict_centre_weight" in text:
+        pytest.skip("tracking.toml sets predict_centre_weight itself")
+    cfg = snakecpp._core.parse_config(text.replace("[control]\n", "[control]\npredict_centre_weight = 0.5\n"), "x")
+    with pytest.raises(ValueError, match=r"predict_centre_weight"):
+        MarginLoop(cfg, 0.01, 0.026)
+    with pytest.raises(ValueError, match=r"support_margin = 0.5 is out of range"):
+        MarginLoop(snakecpp._core.load_config(os.path.join(EXAMPLES, "caging.toml")), 0.5, 0.026)

@@ -220,13 +220,16 @@ class MujocoRobot:
         self.data.ctrl[self.yaw_act] = self.u
         self.data.ctrl[self.yaw_ff_act] = self.u
 
-    def step(self, dt: float) -> None:
-        """Advances the physics by ``dt`` seconds (rounded to whole physics steps) and sums slip statistics."""
+    def step(self, dt: float, keep_stats: bool = False) -> None:
+        """Advances the physics by ``dt`` seconds (rounded to whole physics steps) and sums slip statistics.
+
+        ``keep_stats``: continue the slip statistics of the previous call (one control step in two parts)."""
         if not (math.isfinite(dt) and 0 < dt <= 10):
             raise ValueError(f"dt = {dt!r} is out of range: need 0 < dt <= 10 s")
-        self._slip_sum[:] = 0.0
-        self._slip_count[:] = 0.0
-        self._slip_max[:] = np.nan
+        if not keep_stats:
+            self._slip_sum[:] = 0.0
+            self._slip_count[:] = 0.0
+            self._slip_max[:] = np.nan
         self._advance(dt, track=True)
 
     def _advance(self, dt: float, track: bool) -> None:

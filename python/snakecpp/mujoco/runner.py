@@ -12,11 +12,17 @@ sends u to the velocity servos and runs the physics for dt. log.csv has the kine
     support_margin               centre of mass to the edge of the grounded tyres' support polygon [m] (< 0: tips)
     x_com, y_com                 centre of mass of the links (the kinematic engine's columns)
     x_obj, y_obj, caged          with an [object]: its centre and whether it is inside the body's loop (1/0)
+    candidates_ok, held          with support_margin / lift_hold: candidates that passed the margin filter at the
+                                 last selection; 1 where the lift hold zeroed u for part of the step
 
 Config sections read here (all keys optional; an unknown key is an error that lists the allowed ones):
 
     [engine]   type = "mujoco", timestep, seed, settle, lift_angle, friction, link_mass, wheel_mass, wheel_radius,
-               stall_torque, frames_every (s, 0 = off), frame_width, frame_height
+               stall_torque, frames_every (s, 0 = off), frame_width, frame_height,
+               support_margin (m; leave out candidates whose centre of mass is closer than this to the edge of
+               their grounded tyres' support polygon, see .loop.MarginLoop; absent = off),
+               lift_hold (s; after a mode switch send u = 0 for this long while the pitch servos lift and set
+               down the wheels: "lift before move"; 0 = off)
     [mocap]    rate (Hz), noise (m), angle_noise (rad)    -- other keys belong to the hardware side and are ignored
     [object]   radius, mass, height, friction, x, y       -- x, y default to a point inside the initial body loop
 """
@@ -32,12 +38,13 @@ import numpy as np
 
 from .engine import MujocoRobot
 from .lifting import support_margin
+from .loop import CsvLog, MarginLoop
 from .model import ObjectParams, RobotParams
 
 ENGINE_KEYS = {
     "type": str, "timestep": float, "seed": int, "settle": float, "lift_angle": float, "friction": float,
     "link_mass": float, "wheel_mass": float, "wheel_radius": float, "stall_torque": float,
-    "frames_every": float, "frame_width": int, "frame_height": int,
+    "frames_every": float, "frame_width": int, "frame_height": int, "support_margin": float, "lift_hold": float,
 }
 MOCAP_KEYS = {"rate": float, "noise": float, "angle_noise": float}
 OBJECT_KEYS = {"radius": float, "mass": float, "height": float, "friction": float, "x": float, "y": float}
@@ -137,7 +144,15 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
     params = RobotParams(n=cfg.n, link_length=cfg.link_length, joint_limit=cfg.joint_limit,
                          **{k: engine[k] for k in ("timestep", "lift_angle", "friction", "link_mass", "wheel_mass",
                                                    "wheel_radius", "stall_torque") if k in engine})
-    loop = _core.ControlLoop(cfg)
+    lift_hold = engine.get("lift_hold", 0.0)
+    if not (math.isfinite(lift_hold) and 0.0 <= lift_hold <= 1.0):
+        raise ValueError(f"[engine] lift_hold = {lift_hold!r} is out of range: need 0 <= lift_hold <= 1 s")
+    python_loop = "support_margin" in engine or lift_hold > 0
+    if python_loop:
+        loop = MarginLoop(cfg, engine.get("support_margin"), params.wheel_track, params.link_mass,
+                          params.wheel_mass)
+    else:
+        loop = _core.ControlLoop(cfg)
     head0, phi0 = loop.initial_state()
     head0, phi0 = np.asarray(head0, dtype=float), np.asarray(phi0, dtype=float)
     planar = loop.model
@@ -162,7 +177,12 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
              "x_com", "y_com"]
     if obj is not None:
         extra += ["x_obj", "y_obj", "caged"]
-    log = _core.LogWriter(str(log_path), cfg.n, extra)
+    if python_loop:
+        extra += ["candidates_ok", "held"]
+        loop.check_against(robot.mocap_head(), robot.yaw_angles())
+        log = CsvLog(log_path, cfg.n, extra)
+    else:
+        log = _core.LogWriter(str(log_path), cfg.n, extra)
     frames_every = engine.get("frames_every", 0.0)
     frame_dir = Path(frames_dir) if frames_dir else Path(log_path).parent / "frames"
     if frames_every > 0:
@@ -173,6 +193,7 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
     slip_all, lift_all, caged_steps = [], [], 0
     obj_start = robot.object_pose() if obj is not None else None
     next_frame = 0.0
+    hold_left, held_steps, prev_grounded = 0.0, 0, None
     try:
         for k in range(steps):
             head_m, phi_m = robot.mocap_head(), robot.yaw_angles()
@@ -184,8 +205,23 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
                 next_frame += frames_every
             grounded = np.asarray(rec.grounded, dtype=bool)
             robot.set_grounded(grounded)
-            robot.set_yaw_velocity(np.asarray(rec.u, dtype=float))
-            robot.step(dt)
+            if lift_hold > 0 and prev_grounded is not None and (grounded != prev_grounded).any():
+                hold_left = lift_hold  # lift before move: the pitch servos get lift_hold with the yaw joints still
+            prev_grounded = grounded
+            held = 0.0
+            if hold_left > 1e-9:
+                part = min(hold_left, dt)
+                robot.set_yaw_velocity(np.zeros(cfg.n))
+                robot.step(part)
+                hold_left -= part
+                held, held_steps = 1.0, held_steps + 1
+                rec.u = np.zeros(cfg.n) if part >= dt - 1e-9 else rec.u  # the log's u is what was sent most
+                if dt - part > 1e-9:
+                    robot.set_yaw_velocity(np.asarray(rec.u, dtype=float))
+                    robot.step(dt - part, keep_stats=True)
+            else:
+                robot.set_yaw_velocity(np.asarray(rec.u, dtype=float))
+                robot.step(dt)
             smax, smean = robot.step_slip_max()[grounded], robot.step_slip()[grounded]
             slip = float(np.nanmax(smax)) if np.isfinite(smax).any() else 0.0
             slip_mean = float(np.nanmean(smean)) if np.isfinite(smean).any() else 0.0
@@ -201,6 +237,8 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
                 caged = inside(body_loop(planar, robot.true_head(), robot.true_yaw_angles()), pose[:2])
                 caged_steps += caged
                 row += [pose[0], pose[1], 1.0 if caged else 0.0]
+            if python_loop:
+                row += [float(rec.candidates_ok), held]
             log.write(rec, row)
             slip_all.append(slip_mean)
             lift_all.append(lift_min)
@@ -219,6 +257,11 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
                   "angle_noise": robot.mocap_angle_noise},
         "max_abs_phi_true": float(np.abs(robot.true_yaw_angles()).max()),
     }
+    if python_loop:
+        report["support_margin_filter"] = {
+            "min_margin": engine.get("support_margin"), "selections": -(-steps // loop.steps_per_mode),
+            "fallbacks": loop.fallbacks, "candidates_filtered_out_total": loop.filtered_out_total}
+        report["lift_hold"] = {"seconds": lift_hold, "steps_held": held_steps}
     if obj is not None:
         end = robot.object_pose()
         report["object"] = {"start": obj_start.tolist(), "end": end.tolist(),
