@@ -180,14 +180,30 @@ def test_short_handcart_run_pushes_the_cart_and_keeps_the_relative_pose(tmp_path
     assert s["engine"] == "mujoco" and s["steps"] == 240
     assert json.loads((out / "summary.json").read_text()) == s
     # The cart moved forward with the target (7 s of the 55 s push: 64 mm) and stayed in the forks.
-    assert s["cart_travel_target"] == pytest.approx(0.5 * 7 / 55, rel=1e-3)
+    assert s["cart_travel_target"] == pytest.approx(0.5 * (12.0 - 0.05 - 5.0) / 55, rel=1e-6)  # last row: 11.95 s
     assert s["cart_travel"] > 0.8 * s["cart_travel_target"]
-    assert s["max_cart_travel_error"] < 0.01
-    assert s["max_cart_lateral_deviation"] < 0.01
+    # Measured (12 s run): travel error 1.2 mm, lateral 1.0 mm, relative pose change 4.6 mm from the physics and
+    # 11.3 mm from the mocap (1 mm, 2 mrad noise on each end), position error 5.2 mm; bounds with a factor 2 to 4.
+    assert s["max_cart_travel_error"] < 0.005
+    assert s["max_cart_lateral_deviation"] < 0.005
     assert s["held_fraction_after_grip"] == 1.0
-    # The two control points kept their relative pose (mocap noise: 1 mm, 2 mrad) and tracked the target.
-    assert s["max_relative_pose_deviation_after_grip"] < 0.015
-    assert s["max_position_error_after_grip"] < 0.015
+    # The two control points kept their relative pose and tracked the target.
+    assert s["max_relative_pose_deviation_true_after_grip"] < 0.01
+    assert s["max_relative_pose_deviation_after_grip"] < 0.02
+    assert s["max_position_error_after_grip"] < 0.012
     header = (out / "log.csv").read_text().splitlines()[0].split(",")
     assert header == sp.log_columns(15, 21) + hc.extra_columns()
     assert {"x_obj", "y_obj", "slip"} <= set(header)
+
+
+def test_cli_runs_the_handcart_on_mujoco(tmp_path, capsys):
+    from snakecpp.cli import main
+
+    cfg = tmp_path / "short.toml"
+    cfg.write_text(EXAMPLE.read_text().replace("duration = 60.0", "duration = 0.5"))
+    assert main(["simulate", str(cfg), "--engine", "mujoco", "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["engine"] == "mujoco" and s["steps"] == 10 and s["candidates"] == 62
+    assert "candidates" in capsys.readouterr().out
+    header = (tmp_path / "out" / "log.csv").read_text().splitlines()[0].split(",")
+    assert header[-len(hc.extra_columns()):] == hc.extra_columns()

@@ -704,14 +704,38 @@ class HandcartBench:
         return best
 
     def render(self, path: Optional[str] = None, width: int = 640, height: int = 480,
-               distance: Optional[float] = None, elevation: float = -18.0, azimuth: float = 60.0) -> np.ndarray:
-        """Offscreen frame (planar bench's renderer, aimed at the robot's centre of mass); optionally a PNG."""
-        from .render import render_frame, save_png
+               distance: Optional[float] = None, elevation: float = -18.0, azimuth: float = 60.0,
+               lookat: Optional[Sequence[float]] = None) -> np.ndarray:
+        """Offscreen frame aimed at the robot's centre of mass (or at ``lookat``, world [m]); optionally a PNG.
 
-        img = render_frame(self, width, height, distance if distance is not None else 1.45, elevation, azimuth)
+        The GL context is the planar bench's (:mod:`.render`: MUJOCO_GL=egl, or osmesa)."""
+        from .render import _make_renderer, save_png
+
+        if not (16 <= width <= 1280 and 16 <= height <= 960):
+            raise ValueError(f"image size {width}x{height} is out of range: need 16..1280 x 16..960")
+        r = self._renderer
+        if r is None or r.width != width or r.height != height:
+            if r is not None:
+                r.close()
+            r = self._renderer = _make_renderer(self.model, width, height)
+        cam = mujoco.MjvCamera()
+        cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+        if lookat is None:
+            cam.lookat[:] = self.data.subtree_com[self.head_body]
+            cam.lookat[2] = 0.0
+        else:
+            cam.lookat[:] = lookat
+        cam.distance = distance if distance is not None else 1.45
+        cam.elevation, cam.azimuth = elevation, azimuth
+        r.update_scene(self.data, camera=cam)
+        img = r.render().copy()
         if path is not None:
             save_png(path, img)
         return img
+
+    def grip_point(self, end: str = "h") -> np.ndarray:
+        """World position of the head ("h") or tail ("t") fork's grip point [m]."""
+        return self.data.site_xpos[self.grip_sites[0 if end == "h" else 1]].copy()
 
 
 # ----------------------------------------------------------------------------------------------------- the runner
@@ -857,6 +881,9 @@ def run_handcart(config_path, out_dir, progress: Optional[Callable[[int, int], N
     wall = time.perf_counter() - wall
     if fe > 0:
         bench.render(str(frame_dir / f"frame_{steps:05d}.png"), *size)  # the end state
+        for e, az in (("h", 300.0), ("t", 60.0)):  # close-ups of the forks on the pipe, from outside the U
+            bench.render(str(frame_dir / f"fork_{e}_{steps:05d}.png"), *size, distance=0.3, elevation=-25.0,
+                         azimuth=az, lookat=bench.grip_point(e))
     summary = summarize_handcart(hist, cfg, bench)
     summary.update({"config": str(config_path), "engine": "mujoco", "steps": steps, "wall_time": wall,
                     "candidates": int(len(modes)), "tail_feedback": tail_feedback,
