@@ -58,6 +58,13 @@ def simulate(config: str | Path, out: str | Path, engine: str = "kinematic", pro
     out.mkdir(parents=True, exist_ok=True)
     log_path = out / "log.csv"
     bar = Progress(f"{engine} {Path(config).name}") if progress else None
+    if cfg.section("spatial"):  # the 3D head-and-tail model of the appendix (snakecpp.spatial, the handcart)
+        from .spatial import simulate_handcart
+
+        summary = simulate_handcart(config, out, engine=engine, progress=bar if engine == "mujoco" else None)
+        if bar:
+            bar.close()
+        return summary
     t0 = time.perf_counter()
     if engine == "kinematic":
         candidates = _core.run_kinematic(cfg, str(log_path), bar, 20)
