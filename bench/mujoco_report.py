@@ -147,7 +147,7 @@ ROWS = [  # (label, key, scale, format)
     ("first time over the joint limit [s]", "first_time_over_joint_limit_s", 1, "{:.2f}"),
     ("steps with the input constraint active (stopped)", None, None, None),
     ("distinct modes / mode switches", None, None, None),
-    ("wheel slip max [mm/s]", "slip_max_m_s", 1e3, "{:.1f}"),
+    ("wheel slip max [mm/s] (kinematic: constraint residual of the RK4 step)", "slip_max_m_s", 1e3, "{:.1f}"),
     ("wheel slip mean [mm/s]", "slip_mean_m_s", 1e3, "{:.2f}"),
     ("slip mean, 3 steps from a switch / other steps [mm/s]", None, None, None),
     ("lifted pair clearance, 5th percentile [mm]", "lift_min_p5_m", 1e3, "{:.1f}"),
@@ -203,16 +203,25 @@ def _body(planar, head, phi):
     return np.vstack([np.asarray(head[:2])[None, :], joints, tail[None, :]])
 
 
-def plot_paths(name: str, lk, lm, planar, path: Path) -> None:
-    fig, ax = plt.subplots(figsize=(6.4, 5.2), dpi=90)
+def plot_paths(name: str, lk, lm, planar, wheel: int, path: Path) -> None:
+    xs = np.concatenate([lk["x_h"], lk["x_k"], lk["xd_h"], lk["xd_k"]])
+    ys = np.concatenate([lk["y_h"], lk["y_k"], lk["yd_h"], lk["yd_k"]])
+    aspect = (np.ptp(ys) + 0.2) / (np.ptp(xs) + 0.2)
+    fig, ax = plt.subplots(figsize=(7.0, float(np.clip(7.0 * aspect + 1.0, 3.2, 6.5))), dpi=90)
     ax.plot(lk["xd_h"], lk["yd_h"], "k--", lw=1.0, label="target (head, tail)")
     ax.plot(lk["xd_k"], lk["yd_k"], "k--", lw=1.0)
     ax.plot(lk["x_h"], lk["y_h"], color="C0", lw=1.4, label="kinematic")
     ax.plot(lk["x_k"], lk["y_k"], color="C0", lw=1.4)
-    xh = lm["x_true"] if "x_true" in lm else lm["x_h"]
-    yh = lm["y_true"] if "y_true" in lm else lm["y_h"]
-    ax.plot(xh, yh, color="C3", lw=1.2, label="MuJoCo (head: physics pose)")
-    ax.plot(lm["x_k"], lm["y_k"], color="C3", lw=1.2)
+    if "x_true" in lm:  # the physics pose of the head, the second point from it and the encoder angles
+        xh, yh = lm["x_true"], lm["y_true"]
+        heads = np.column_stack([xh, yh, lm["theta_true"]])
+        k = wheel if wheel >= 0 else planar.n + wheel
+        pk = np.array([np.asarray(planar.wheel_poses(h, p))[k, :2] for h, p in zip(heads, lm.phi)])
+        label = "MuJoCo (physics pose)"
+    else:
+        xh, yh, pk, label = lm["x_h"], lm["y_h"], np.column_stack([lm["x_k"], lm["y_k"]]), "MuJoCo"
+    ax.plot(xh, yh, color="C3", lw=1.2, label=label)
+    ax.plot(pk[:, 0], pk[:, 1], color="C3", lw=1.2)
     for log, color, idx in ((lk, "C0", [0, len(lk) - 1]), (lm, "C3", [len(lm) - 1])):
         for k in idx:
             head = [log["x_h"][k], log["y_h"][k], log["theta_h"][k]]
@@ -303,7 +312,7 @@ def run_config(config: Path, out: Path, sets: dict, tag: str, reuse: bool, frame
     name = config.stem + (f"-{tag}" if tag else "")
     base = out / name
     if frames > 0:
-        sets = dict(sets, frames_every=frames, frame_width=640, frame_height=480)
+        sets = dict(sets, frames_every=frames, frame_width=640, frame_height=480, frame_camera="fixed")
     cfg_path = variant_config(config, sets, base)
     cfg = experiment.load_config(cfg_path)
     doc = tomllib.loads(Path(config).read_text())
@@ -324,7 +333,7 @@ def run_config(config: Path, out: Path, sets: dict, tag: str, reuse: bool, frame
     mm = metrics(lm, runs["mujoco"], cfg.joint_limit, doc, mj_report, t_healthy)
     planar = snakecpp.PlanarModel(cfg.n, cfg.link_length)
     return {"name": name, "config": str(config), "engine_keys": sets, "kinematic": mk, "mujoco": mm,
-            "candidates": runs["mujoco"].get("candidates"), "_logs": (lk, lm, planar, cfg.joint_limit)}
+            "candidates": runs["mujoco"].get("candidates"), "_logs": (lk, lm, planar, cfg.joint_limit, cfg.wheel)}
 
 
 def main(argv=None) -> int:
@@ -353,9 +362,9 @@ def main(argv=None) -> int:
               + "".join(f" --set {s}" for s in a.set) + (f" --tag {a.tag}" if a.tag else "") + "`\n")
     for config in a.configs:
         r = run_config(config, a.out, sets, a.tag, a.reuse, a.frames)
-        lk, lm, planar, jl = r.pop("_logs")
+        lk, lm, planar, jl, wheel = r.pop("_logs")
         figs = [a.out / f"mujoco_{r['name']}_paths.png", a.out / f"mujoco_{r['name']}_errors.png"]
-        plot_paths(r["name"], lk, lm, planar, figs[0])
+        plot_paths(r["name"], lk, lm, planar, wheel, figs[0])
         plot_errors(r["name"], lk, lm, jl, figs[1])
         fdir = a.out / r["name"] / "mujoco" / "frames"
         if fdir.exists():

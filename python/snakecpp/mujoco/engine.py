@@ -394,11 +394,13 @@ class MujocoRobot:
 
     # -------------------------------------------------------------- rendering
     def render(self, path: Optional[str] = None, width: int = 640, height: int = 480,
-               distance: Optional[float] = None, elevation: float = -60.0, azimuth: float = 90.0) -> np.ndarray:
-        """Renders the scene offscreen (camera looking at the robot's centre of mass); optionally writes a PNG."""
+               distance: Optional[float] = None, elevation: float = -60.0, azimuth: float = 90.0,
+               lookat: Optional[Sequence[float]] = None) -> np.ndarray:
+        """Renders the scene offscreen (camera looking at the robot's centre of mass, or at the floor point
+        ``lookat``); optionally writes a PNG."""
         from .render import render_frame, save_png
 
-        img = render_frame(self, width, height, distance, elevation, azimuth)
+        img = render_frame(self, width, height, distance, elevation, azimuth, lookat)
         if path is not None:
             save_png(path, img)
         return img

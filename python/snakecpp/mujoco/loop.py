@@ -76,7 +76,7 @@ class MarginLoop:
     """ControlLoop with a support-margin filter on the candidates (see the module docstring)."""
 
     def __init__(self, cfg, min_margin: Optional[float], track: float, link_mass: float = 0.1, wheel_mass: float = 0.01,
-                 fallback_band: float = 0.005) -> None:
+                 fallback_band: float = 0.005, predict: bool = False, predict_every: int = 10) -> None:
         from .. import _core
 
         control = tomllib.loads(cfg.section("control") or "")
@@ -103,6 +103,12 @@ class MarginLoop:
         self.min_margin = None if min_margin is None else float(min_margin)  #: None: no filter
         self.fallback_band = float(fallback_band)
         self.track, self.link_mass, self.wheel_mass = float(track), float(link_mass), float(wheel_mass)
+        #: also require the margin along the kinematic prediction of the whole hold (t_sigma), every
+        #: ``predict_every`` control steps: the body keeps bending while a mode is held, and a margin that is fine
+        #: at the selection can be gone a second later (seen on examples/tracking.toml)
+        self.predict = bool(predict)
+        self.predict_every = max(1, int(predict_every))
+        self._sim = _core.KinematicSimulator(self.model, 1)
         self.k = 0
         self.mode = 0
         self.J = 0.0
@@ -120,12 +126,33 @@ class MarginLoop:
         return np.array([support_margin(self.n, p.link_length, phi, g, self.track, self.link_mass, self.wheel_mass)
                          for g in self.modes])
 
-    def allowed(self, phi) -> np.ndarray:
-        """Indices of the candidates the filter lets through at ``phi`` (never empty)."""
+    def _margin(self, phi, g) -> float:
+        return support_margin(self.n, self.cfg.link_length, phi, g, self.track, self.link_mass, self.wheel_mass)
+
+    def predicted_margin(self, t: float, head, phi, g) -> float:
+        """Smallest support margin of mode ``g`` along the kinematic prediction of one hold (t_sigma) from
+        (head, phi) at time t, with this loop's controller and target."""
+        head, phi = np.asarray(head, float), np.asarray(phi, float)
+        worst = self._margin(phi, g)
+        dt = self.cfg.dt
+        for j in range(self.steps_per_mode):
+            w_d, w_d_dot = self.target.at(t + j * dt)
+            u, _ = self.controller.input(head, phi, g, w_d, w_d_dot)
+            head, phi, _ = self._sim.step(head, phi, u, g, dt)
+            if (j + 1) % self.predict_every == 0 or j + 1 == self.steps_per_mode:
+                worst = min(worst, self._margin(np.asarray(phi), g))
+        return worst
+
+    def allowed(self, phi, t: float = 0.0, head=None) -> np.ndarray:
+        """Indices of the candidates the filter lets through at ``phi`` (never empty); with ``predict``, also
+        along the predicted hold from (``head``, ``phi``) at time ``t``."""
         if self.min_margin is None:
             self.candidates_ok = len(self.modes)
             return np.arange(len(self.modes))
         m = self.margins(phi)
+        if self.predict and head is not None:
+            for c in np.flatnonzero(m >= self.min_margin):
+                m[c] = min(m[c], self.predicted_margin(t, head, phi, self.modes[c]))
         ok = np.flatnonzero(m >= self.min_margin)
         self.candidates_ok = len(ok)
         if len(ok) == 0:
@@ -145,7 +172,7 @@ class MarginLoop:
         t = self.k * self.cfg.dt
         rec = Record(step=self.k, t=t)
         if self.k % self.steps_per_mode == 0:
-            self.mode, self.J = self._select(t, head, phi, self.allowed(phi))
+            self.mode, self.J = self._select(t, head, phi, self.allowed(phi, t, head))
             rec.selected = True
         w_d, w_d_dot = self.target.at(t)
         g = self.modes[self.mode]

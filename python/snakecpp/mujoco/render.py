@@ -34,8 +34,9 @@ def _make_renderer(model, width: int, height: int):
 
 
 def render_frame(robot, width: int = 640, height: int = 480, distance: Optional[float] = None,
-                 elevation: float = -60.0, azimuth: float = 90.0) -> np.ndarray:
-    """(height, width, 3) uint8 image of ``robot`` (a :class:`MujocoRobot`), camera aimed at its centre of mass."""
+                 elevation: float = -60.0, azimuth: float = 90.0, lookat=None) -> np.ndarray:
+    """(height, width, 3) uint8 image of ``robot`` (a :class:`MujocoRobot`), camera aimed at its centre of mass
+    (or at the floor point ``lookat`` = (x, y), a fixed camera that shows the robot moving against the 0.1 m floor squares)."""
     if not (16 <= width <= 1280 and 16 <= height <= 960):
         raise ValueError(f"image size {width}x{height} is out of range: need 16..1280 x 16..960")
     r = robot._renderer
@@ -45,7 +46,10 @@ def render_frame(robot, width: int = 640, height: int = 480, distance: Optional[
         r = robot._renderer = _make_renderer(robot.model, width, height)
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-    cam.lookat[:] = robot.data.subtree_com[robot.head_body]
+    if lookat is None:
+        cam.lookat[:] = robot.data.subtree_com[robot.head_body]
+    else:
+        cam.lookat[:2] = lookat
     cam.lookat[2] = 0.0
     cam.distance = distance if distance is not None else 2.2 * robot.params.n * robot.params.link_length
     cam.elevation = elevation

@@ -18,9 +18,11 @@ sends u to the velocity servos and runs the physics for dt. log.csv has the kine
 Config sections read here (all keys optional; an unknown key is an error that lists the allowed ones):
 
     [engine]   type = "mujoco", timestep, seed, settle, lift_angle, friction, link_mass, wheel_mass, wheel_radius,
-               stall_torque, frames_every (s, 0 = off), frame_width, frame_height,
+               stall_torque, frames_every (s, 0 = off), frame_width, frame_height, frame_camera ("follow": aimed
+               at the centre of mass; "fixed": one view over the whole target path, so the motion shows),
                support_margin (m; leave out candidates whose centre of mass is closer than this to the edge of
                their grounded tyres' support polygon, see .loop.MarginLoop; absent = off),
+               support_margin_predict (bool; also along the kinematic prediction of the hold t_sigma),
                lift_hold (s; after a mode switch send u = 0 for this long while the pitch servos lift and set
                down the wheels: "lift before move"; 0 = off)
     [mocap]    rate (Hz), noise (m), angle_noise (rad)    -- other keys belong to the hardware side and are ignored
@@ -45,6 +47,7 @@ ENGINE_KEYS = {
     "type": str, "timestep": float, "seed": int, "settle": float, "lift_angle": float, "friction": float,
     "link_mass": float, "wheel_mass": float, "wheel_radius": float, "stall_torque": float,
     "frames_every": float, "frame_width": int, "frame_height": int, "support_margin": float, "lift_hold": float,
+    "frame_camera": str, "support_margin_predict": bool,
 }
 MOCAP_KEYS = {"rate": float, "noise": float, "angle_noise": float}
 OBJECT_KEYS = {"radius": float, "mass": float, "height": float, "friction": float, "x": float, "y": float}
@@ -68,6 +71,8 @@ def _typed(section: str, table: dict, allowed: dict, strict: bool = True) -> dic
         elif kind is int and isinstance(value, int) and not isinstance(value, bool):
             pass
         elif kind is str and isinstance(value, str):
+            pass
+        elif kind is bool and isinstance(value, bool):
             pass
         else:
             raise ValueError(f"[{section}] {key} = {value!r}: expected a {kind.__name__}")
@@ -150,7 +155,7 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
     python_loop = "support_margin" in engine or lift_hold > 0
     if python_loop:
         loop = MarginLoop(cfg, engine.get("support_margin"), params.wheel_track, params.link_mass,
-                          params.wheel_mass)
+                          params.wheel_mass, predict=engine.get("support_margin_predict", False))
     else:
         loop = _core.ControlLoop(cfg)
     head0, phi0 = loop.initial_state()
@@ -188,6 +193,17 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
     if frames_every > 0:
         frame_dir.mkdir(parents=True, exist_ok=True)
     size = (engine.get("frame_width", 640), engine.get("frame_height", 480))
+    camera = engine.get("frame_camera", "follow")
+    if camera not in ("follow", "fixed"):
+        raise ValueError(f"[engine] frame_camera = {camera!r} is not allowed: need 'follow' or 'fixed'")
+    view = {}
+    if camera == "fixed":  # the box around both control points' targets at the start and the end, and the body
+        pts = [np.asarray(loop.target.at(t)[0])[[0, 1, 3, 4]].reshape(2, 2) for t in (0.0, cfg.duration)]
+        pts.append(body_loop(planar, head0, phi0))
+        pts = np.vstack(pts)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        view = {"lookat": 0.5 * (lo + hi), "distance": max(0.8, 1.25 * float(np.max(hi - lo)) + 0.3),
+                "elevation": -75.0}
 
     dt, steps = cfg.dt, cfg.steps
     slip_all, lift_all, caged_steps = [], [], 0
@@ -201,7 +217,7 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
             true_head = robot.true_head()
             com = planar.centre_of_mass(true_head, robot.true_yaw_angles())
             if frames_every > 0 and k * dt >= next_frame - 1e-9:
-                robot.render(str(frame_dir / f"frame_{k:05d}.png"), *size)
+                robot.render(str(frame_dir / f"frame_{k:05d}.png"), *size, **view)
                 next_frame += frames_every
             grounded = np.asarray(rec.grounded, dtype=bool)
             robot.set_grounded(grounded)
@@ -259,7 +275,7 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
     }
     if python_loop:
         report["support_margin_filter"] = {
-            "min_margin": engine.get("support_margin"), "selections": -(-steps // loop.steps_per_mode),
+            "min_margin": engine.get("support_margin"), "predict": loop.predict, "selections": -(-steps // loop.steps_per_mode),
             "fallbacks": loop.fallbacks, "candidates_filtered_out_total": loop.filtered_out_total}
         report["lift_hold"] = {"seconds": lift_hold, "steps_held": held_steps}
     if obj is not None:
