@@ -46,6 +46,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=30.0)
     ap.add_argument("--out", default=tempfile.mkdtemp(prefix="handcart_variants_"))
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0], help="[engine] seed of the mocap noise, one run each")
+    ap.add_argument("--only", nargs="*", default=None, help="run only variants whose name contains one of these")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -54,19 +56,25 @@ def main() -> None:
           "(physics) max / p95 | max cart yaw | stops | wall |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for i, (name, changes) in enumerate(VARIANTS.items()):
-        cfg = out / f"variant_{i}.toml"
-        cfg.write_text(make_config(changes, noise_free=name.startswith("mocap without")))
-        s = run_handcart(cfg, out / f"run_{i}", duration=args.duration)
-        d = read_columns(out / f"run_{i}")
-        g = d["t"] >= 5.0
-        yaw = [float(np.sqrt(np.mean(d[f"e_{k}"][g] ** 2))) for k in (5, 11)]
-        print(f"| {name} | {1e3 * s['max_position_error_after_grip']:.1f} / "
-              f"{1e3 * s['rms_position_error_after_grip']:.1f} mm | {1e3 * s['max_orientation_error_after_grip']:.0f} mrad "
-              f"| {1e3 * yaw[0]:.1f} / {1e3 * yaw[1]:.1f} mrad | "
-              f"{1e3 * s['max_relative_pose_deviation_true_after_grip']:.1f} / "
-              f"{1e3 * s['p95_relative_pose_deviation_true_after_grip']:.1f} mm | "
-              f"{1e3 * s['max_cart_yaw_deviation']:.0f} mrad | {s['steps_stopped']} | {s['wall_time']:.0f} s |",
-              flush=True)
+        if args.only and not any(o in name for o in args.only):
+            continue
+        for seed in args.seeds:
+            cfg = out / f"variant_{i}_{seed}.toml"
+            text = make_config(changes, noise_free=name.startswith("mocap without"))
+            text = text.replace("[engine]\n", f"[engine]\nseed = {seed}\n", 1)
+            cfg.write_text(text)
+            s = run_handcart(cfg, out / f"run_{i}_{seed}", duration=args.duration)
+            d = read_columns(out / f"run_{i}_{seed}")
+            name_seed = name if len(args.seeds) == 1 else f"{name}, seed {seed}"
+            g = d["t"] >= 5.0
+            yaw = [float(np.sqrt(np.mean(d[f"e_{k}"][g] ** 2))) for k in (5, 11)]
+            print(f"| {name_seed} | {1e3 * s['max_position_error_after_grip']:.1f} / "
+                  f"{1e3 * s['rms_position_error_after_grip']:.1f} mm | {1e3 * s['max_orientation_error_after_grip']:.0f} mrad "
+                  f"| {1e3 * yaw[0]:.1f} / {1e3 * yaw[1]:.1f} mrad | "
+                  f"{1e3 * s['max_relative_pose_deviation_true_after_grip']:.1f} / "
+                  f"{1e3 * s['p95_relative_pose_deviation_true_after_grip']:.1f} mm | "
+                  f"{1e3 * s['max_cart_yaw_deviation']:.0f} mrad | {s['steps_stopped']} | {s['wall_time']:.0f} s |",
+                  flush=True)
 
 
 if __name__ == "__main__":
