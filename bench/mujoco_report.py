@@ -113,6 +113,12 @@ def metrics(log, summary: dict, joint_limit: float, cfg_doc: dict, mj_report: di
         sm = log["slip_mean"]
         out["slip_mean_switch_m_s"] = float(np.nanmean(sm[near])) if near.any() else None
         out["slip_mean_steady_m_s"] = float(np.nanmean(sm[~near]))
+        if "contact_slip" in log:
+            cs = log["contact_slip_mean"]
+            out["contact_slip_max_m_s"] = float(np.nanmax(log["contact_slip"]))
+            out["contact_slip_mean_m_s"] = float(np.nanmean(cs))
+            out["contact_slip_mean_switch_m_s"] = float(np.nanmean(cs[near])) if near.any() else None
+            out["contact_slip_mean_steady_m_s"] = float(np.nanmean(cs[~near]))
         lift = log["lift_min"]
         lifted = np.isfinite(lift)
         out["lift_min_p5_m"] = float(np.percentile(lift[lifted], 5)) if lifted.any() else None
@@ -147,9 +153,13 @@ ROWS = [  # (label, key, scale, format)
     ("first time over the joint limit [s]", "first_time_over_joint_limit_s", 1, "{:.2f}"),
     ("steps with the input constraint active (stopped)", None, None, None),
     ("distinct modes / mode switches", None, None, None),
-    ("wheel slip max [mm/s] (kinematic: constraint residual of the RK4 step)", "slip_max_m_s", 1e3, "{:.1f}"),
-    ("wheel slip mean [mm/s]", "slip_mean_m_s", 1e3, "{:.2f}"),
+    ("wheel side-slip at the axle, eq. (1), max [mm/s] (kinematic: constraint residual of the RK4 step)",
+     "slip_max_m_s", 1e3, "{:.1f}"),
+    ("wheel side-slip at the axle, mean [mm/s]", "slip_mean_m_s", 1e3, "{:.2f}"),
     ("slip mean, 3 steps from a switch / other steps [mm/s]", None, None, None),
+    ("contact slip (tyre material at the floor) max [mm/s]", "contact_slip_max_m_s", 1e3, "{:.1f}"),
+    ("contact slip mean [mm/s]", "contact_slip_mean_m_s", 1e3, "{:.2f}"),
+    ("contact slip mean, 3 steps from a switch / other steps [mm/s]", None, None, None),
     ("lifted pair clearance, 5th percentile [mm]", "lift_min_p5_m", 1e3, "{:.1f}"),
     ("steps with every lifted pair above 2 mm", "fraction_lifted_above_2mm", 100, "{:.0f} %"),
     ("smallest support margin of the mode in force [mm]", "support_margin_min_m", 1e3, "{:.1f}"),
@@ -170,8 +180,9 @@ def _cell(m: dict, label: str, key, scale, fmt) -> str:
         return f"{m['steps_stopped']} of {m['steps']} ({100 * m['fraction_stopped']:.1f} %)"
     if label.startswith("distinct modes"):
         return f"{m['distinct_modes']} / {m['mode_switches']}"
-    if label.startswith("slip mean, 3 steps"):
-        a, b = m.get("slip_mean_switch_m_s"), m.get("slip_mean_steady_m_s")
+    if label.startswith("slip mean, 3 steps") or label.startswith("contact slip mean, 3"):
+        pre = "contact_" if label.startswith("contact") else ""
+        a, b = m.get(f"{pre}slip_mean_switch_m_s"), m.get(f"{pre}slip_mean_steady_m_s")
         return "-" if a is None else f"{1e3 * a:.2f} / {1e3 * b:.2f}"
     if label.startswith("object moved"):
         a = m.get("object_along_target_m")

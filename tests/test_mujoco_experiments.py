@@ -30,8 +30,9 @@ def _run_both(config, tmp_path):
     return kin, mj, read_log(tmp_path / "kinematic"), read_log(tmp_path / "mujoco")
 
 
-def test_section_v_tracking_on_mujoco(tmp_path):
-    kin, mj, lk, lm = _run_both(EXAMPLES / "tracking.toml", tmp_path)
+def test_section_v_paper_config_on_mujoco(tmp_path):
+    # The paper's settings (t_p = t_k): healthy until the kinematic run passes the joint limit at 16.75 s.
+    kin, mj, lk, lm = _run_both(EXAMPLES / "tracking_paper.toml", tmp_path)
     assert mj["engine"] == "mujoco" and mj["steps"] == kin["steps"] == len(lm)
     assert set(lk.columns) - {"x_com", "y_com"} <= set(lm.columns)
     for c in ("slip", "slip_mean", "lift_min", "ground_max", "support_margin", "x_true", "y_true", "theta_true"):
@@ -56,6 +57,25 @@ def test_section_v_tracking_on_mujoco(tmp_path):
     assert lifted_ok.mean() > 0.8
     # Past the joint limit the yaw stop of the body holds: the joints never pass the hinge range.
     assert lm.phi.max() < 2.6 + 0.05 and lm.phi.min() > -2.6 - 0.05
+
+
+def test_section_v_default_config_on_mujoco(tmp_path):
+    # examples/tracking.toml (predictive mode selection): measured (docs/mujoco.md, bench/mujoco_report.py) on
+    # MuJoCo 12.5 / 1.9 mm max / rms position error from 5 s until the kinematic run passes the joint limit
+    # (35.65 s), 7.9 mm rms over the whole run after 5 s, 2 % of the steps stopped; kinematic 0.3 / 0.05 mm.
+    kin, mj, lk, lm = _run_both(EXAMPLES / "tracking.toml", tmp_path)
+    assert mj["steps"] == kin["steps"] == len(lm)
+    t = lm["t"]
+    over = (np.abs(lk.phi) > kin["joint_limit"]).any(axis=1)
+    t_ok = lk["t"][over][0] if over.any() else t[-1]
+    window = (t >= 5.0) & (t < t_ok)
+    assert window.sum() > 100
+    e = lm.errors[:, [0, 1, 3, 4]]
+    assert np.abs(e[window]).max() < 0.025
+    assert np.sqrt(np.mean(e[window] ** 2)) < 0.005
+    assert np.sqrt(np.mean(e[t >= 5.0] ** 2)) < 0.015
+    assert mj["fraction_stopped"] < 0.05
+    assert np.median(lm["slip_mean"][window]) < 1e-3  # measured 0.30 mm/s
 
 
 def test_section_vi_a_caging_transport_on_mujoco(tmp_path):

@@ -205,6 +205,7 @@ def _run(robot, command, T=3.0, dt=0.05):
         robot.set_yaw_velocity(u)
         robot.step(dt)
         slips.append(robot.step_slip())
+        robot.contact_slips.append(robot.step_contact_slip())
     return np.array(slips), np.array(residual), start, robot.true_head()
 
 
@@ -230,7 +231,9 @@ def slip_runs():
     for name, cmd in (("consistent", consistent), ("serpenoid", serpenoid)):
         robot = MujocoRobot(RobotParams(n=9), seed=3)
         robot.reset(HEAD0, PHI_CAGING)
+        robot.contact_slips = []
         out[name] = _run(robot, cmd)
+        out[name + "_contact"] = np.array(robot.contact_slips)
     return out
 
 
@@ -261,6 +264,38 @@ def test_inconsistent_serpenoid_slips_much_more(slip_runs):
     # The physics slips as much as the kinematics says it must (rms slip / rms residual measured 1.05).
     ratio = np.sqrt(np.nanmean(slips ** 2)) / np.sqrt(np.mean(residual ** 2))
     assert 0.5 < ratio < 2.0
+    # Sliding at the tyre contact: the serpenoid's is of the same size as its axle-centre slip (it really slides),
+    # the consistent command's stays far below.
+    c_ok, c_bad = np.nanmean(slip_runs["consistent_contact"]), np.nanmean(slip_runs["serpenoid_contact"])
+    assert 0.5 < c_bad / np.nanmean(slips) < 1.5
+    assert c_bad > 20 * c_ok
+
+
+def test_mode_switch_rocks_the_body_more_than_it_slides():
+    # A mode switch at rest (u = 0) in the caging shape: the pitch servos re-pose the body, which rocks on its
+    # tyres. Eq. (1) at the axle centres (25 mm above the floor) reads that as side-slip; the tyre material at the
+    # contact moves much less, and the grounded tyres end up where they were. Measured over 0.2 s: mean over the
+    # grounded pairs 0.4-14 mm/s at the axles, 0-1.2 mm/s at the contacts (peaks 21 vs 5 mm/s), < 0.4 mm shift.
+    robot = MujocoRobot(RobotParams(n=9), seed=1)
+    g0 = np.array([1, 0, 1, 1, 0, 1, 0, 1, 1], bool)
+    g1 = np.array([1, 1, 0, 1, 1, 0, 1, 0, 1], bool)
+    robot.reset(HEAD0, PHI_CAGING, grounded=g0, settle=0.5)
+    robot.set_yaw_velocity(np.zeros(9))
+    xy0 = robot.data.geom_xpos[robot.tyre_geoms][:, :, :2].copy()
+    robot.set_grounded(g1)
+    axle, contact = [], []
+    for _ in range(8):
+        robot.step(0.025)
+        axle.append(np.nanmean(np.where(g1, robot.step_slip(), np.nan)))
+        contact.append(np.nanmean(np.where(g1, robot.step_contact_slip(), np.nan)))
+    assert sum(axle) > 4 * sum(contact)
+    assert max(axle) > 5e-3  # the rocking is real and visible in eq. (1)
+    th = robot.wheel_poses()[:, 2]
+    d = robot.data.geom_xpos[robot.tyre_geoms][:, :, :2] - xy0
+    lateral = np.abs(d[:, :, 0] * np.sin(th)[:, None] - d[:, :, 1] * np.cos(th)[:, None])
+    assert lateral[g1].max() < 1e-3
+    h = robot.wheel_heights()
+    assert h[~g1].min() > 3e-3 and h[g1].max() < 0.5e-3  # and the switch happened
 
 
 # ------------------------------------------------------------------------------------------------------ sensors
@@ -417,3 +452,30 @@ def test_margin_loop_refuses_keys_it_cannot_mirror():
         MarginLoop(cfg, 0.01, 0.026)
     with pytest.raises(ValueError, match=r"support_margin = 0.5 is out of range"):
         MarginLoop(snakecpp._core.load_config(os.path.join(EXAMPLES, "caging.toml")), 0.5, 0.026)
+
+
+def test_runner_lift_hold_and_margin_filter_columns(tmp_path):
+    # 4.5 s of caging.toml: three selections (0, 2, 4 s); after every mode switch the lift hold sends u = 0 for
+    # 0.1 s = two control steps, the log says so, and the Python log reads like the C++ one.
+    from snakecpp.logs import read_log, summarize
+    from snakecpp.mujoco.runner import run
+
+    text = open(os.path.join(EXAMPLES, "caging.toml")).read().replace("[robot]", "[control]\nduration = 4.5\n\n[robot]", 1)
+    assert "[control]" not in open(os.path.join(EXAMPLES, "caging.toml")).read()
+    cfg = snakecpp._core.parse_config(text + "\n[engine]\nsupport_margin = 0.01\nlift_hold = 0.1\n", "caging-short")
+    run(cfg, tmp_path / "log.csv")
+    log = read_log(tmp_path)
+    assert len(log) == 90 and {"candidates_ok", "held", "caged"} <= set(log.columns)
+    modes = log["mode"].astype(int)
+    switch = np.flatnonzero(np.diff(modes) != 0) + 1
+    assert len(switch) >= 1
+    expect = np.zeros(len(log), dtype=bool)
+    for k in switch:
+        expect[k:k + 2] = True
+    np.testing.assert_array_equal(log["held"] > 0, expect)
+    u = log.matrix("u", 9)
+    assert np.all(u[expect] == 0) and np.abs(u[~expect]).max() > 0
+    assert log["candidates_ok"][0] == 66  # 80 - the 14 with margin < 10 mm in the initial shape
+    assert np.all(log["support_margin"][log["selected"] > 0] >= 0.01)  # the filter saw the same encoder angles
+    s = summarize(log, candidates=80)
+    assert s["steps"] == 90 and s["distinct_modes"] == len(np.unique(modes))

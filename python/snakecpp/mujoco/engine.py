@@ -114,6 +114,9 @@ class MujocoRobot:
         self._slip_sum = np.zeros(n)
         self._slip_count = np.zeros(n)
         self._slip_max = np.full(n, np.nan)
+        self._cslip_sum = np.zeros(n)
+        self._cslip_max = np.full(n, np.nan)
+        self._jacp = np.zeros((3, m.nv))
         self._renderer = None
         #: "tyres" (default): least squares over both tyres of every pair, body tilt free
         #: (:func:`.lifting.pitch_targets_tyres`); "axles": axle centres exact with the head level (:func:`.lifting.pitch_targets`).
@@ -184,6 +187,8 @@ class MujocoRobot:
         self._slip_sum[:] = 0.0
         self._slip_count[:] = 0.0
         self._slip_max[:] = np.nan
+        self._cslip_sum[:] = 0.0
+        self._cslip_max[:] = np.nan
 
     @staticmethod
     def _as_mask(grounded) -> np.ndarray:
@@ -230,6 +235,8 @@ class MujocoRobot:
             self._slip_sum[:] = 0.0
             self._slip_count[:] = 0.0
             self._slip_max[:] = np.nan
+            self._cslip_sum[:] = 0.0
+            self._cslip_max[:] = np.nan
         self._advance(dt, track=True)
 
     def _advance(self, dt: float, track: bool) -> None:
@@ -251,6 +258,9 @@ class MujocoRobot:
                 self._slip_sum += np.where(c, np.abs(slip), 0.0)
                 self._slip_count += c
                 self._slip_max = np.where(c, np.fmax(self._slip_max, np.abs(slip)), self._slip_max)
+                cs = self.contact_slip()
+                self._cslip_sum += np.where(c, np.nan_to_num(cs), 0.0)
+                self._cslip_max = np.where(c, np.fmax(self._cslip_max, cs), self._cslip_max)
 
     def _update_torque_limits(self) -> None:
         """DC-motor line: voltage limits tau_s (+-1 - w/w0), then the current limit +-tau_s."""
@@ -347,6 +357,34 @@ class MujocoRobot:
             th = _heading_of(d.xmat[self.axle_bodies[i]])
             out[i] = vel[3] * math.sin(th) - vel[4] * math.cos(th)
         return out
+
+    def contact_slip(self) -> np.ndarray:
+        """Largest lateral speed [m/s] of the tyre material at its floor contact, per pair (NaN: no contact).
+
+        Unlike :meth:`side_slip` (eq. 1 at the axle centre, 25 mm above the floor), this is zero while the body
+        merely rocks about its contact line (it does so at every mode switch): it is the sliding of the tyre."""
+        m, d = self.model, self.data
+        out = np.full(self.n, np.nan)
+        for c in d.contact[: d.ncon]:
+            geom = c.geom2 if c.geom1 == self.floor_geom else c.geom1
+            w = self._tyre_wheel[geom]
+            if w < 0 or (c.geom1 != self.floor_geom and c.geom2 != self.floor_geom):
+                continue
+            mujoco.mj_jac(m, d, self._jacp, None, c.pos, m.geom_bodyid[geom])
+            v = self._jacp @ d.qvel
+            th = _heading_of(d.xmat[self.axle_bodies[w]])
+            s = abs(v[0] * math.sin(th) - v[1] * math.cos(th))
+            out[w] = s if not np.isfinite(out[w]) else max(out[w], s)
+        return out
+
+    def step_contact_slip(self) -> np.ndarray:
+        """Mean contact slip (:meth:`contact_slip`) [m/s] of each pair over the last ``step`` (NaN if no contact)."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(self._slip_count > 0, self._cslip_sum / np.maximum(self._slip_count, 1), np.nan)
+
+    def step_contact_slip_max(self) -> np.ndarray:
+        """Largest contact slip [m/s] of each pair over the last ``step`` (120 Hz samples; NaN if no contact)."""
+        return self._cslip_max.copy()
 
     def step_slip(self) -> np.ndarray:
         """Mean |side-slip| [m/s] of each wheel over the last ``step`` while it touched the floor (NaN if never)."""

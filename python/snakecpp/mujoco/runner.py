@@ -7,6 +7,8 @@ sends u to the velocity servos and runs the physics for dt. log.csv has the kine
 
     x_true, y_true, theta_true   the head tip pose from the physics (the mocap is x_h, y_h, theta_h + noise)
     slip_mean                    mean |side-slip| over grounded, touching wheels and the step [m/s]
+    contact_slip, contact_slip_mean   the same for the lateral speed of the tyre material at its floor contact
+                                 (the sliding; the axle-centre slip also counts the body rocking on its tyres)
     lift_min                     lowest clearance of a lifted wheel at the end of the step [m] (NaN: none lifted)
     ground_max                   highest clearance of a grounded wheel [m]
     support_margin               centre of mass to the edge of the grounded tyres' support polygon [m] (< 0: tips)
@@ -179,7 +181,7 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
     robot.reset(head0, phi0, settle=engine.get("settle", 0.3))
 
     extra = ["x_true", "y_true", "theta_true", "slip_mean", "lift_min", "ground_max", "support_margin",
-             "x_com", "y_com"]
+             "x_com", "y_com", "contact_slip", "contact_slip_mean"]
     if obj is not None:
         extra += ["x_obj", "y_obj", "caged"]
     if python_loop:
@@ -241,13 +243,17 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
             smax, smean = robot.step_slip_max()[grounded], robot.step_slip()[grounded]
             slip = float(np.nanmax(smax)) if np.isfinite(smax).any() else 0.0
             slip_mean = float(np.nanmean(smean)) if np.isfinite(smean).any() else 0.0
+            cmax, cmean = robot.step_contact_slip_max()[grounded], robot.step_contact_slip()[grounded]
+            cslip = float(np.nanmax(cmax)) if np.isfinite(cmax).any() else 0.0
+            cslip_mean = float(np.nanmean(cmean)) if np.isfinite(cmean).any() else 0.0
             h = robot.wheel_heights()
             lift_min = float(h[~grounded].min()) if (~grounded).any() else float("nan")
             ground_max = float(h[grounded].max())
             rec.slip = slip
             margin = support_margin(cfg.n, params.link_length, phi_m, grounded, params.wheel_track,
                                     params.link_mass, params.wheel_mass)
-            row = [true_head[0], true_head[1], true_head[2], slip_mean, lift_min, ground_max, margin, com[0], com[1]]
+            row = [true_head[0], true_head[1], true_head[2], slip_mean, lift_min, ground_max, margin, com[0], com[1],
+                   cslip, cslip_mean]
             if obj is not None:
                 pose = robot.object_pose()
                 caged = inside(body_loop(planar, robot.true_head(), robot.true_yaw_angles()), pose[:2])
