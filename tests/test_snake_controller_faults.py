@@ -54,7 +54,9 @@ def test_servo_that_disappears_stops_safely(tmp_path):
     assert r.returncode == EXIT["servo_lost"], r.stderr
     assert "servo 5" in r.stderr
     res = check_safe_stop(out)
-    assert res["cause"] == "servo_lost" and 19 <= res["steps_done"] <= 21
+    # vanish times are on the emulator's clock, which starts before the homing move (its settling cycles)
+    expected = 20 - res["homing"]["steps"]
+    assert res["cause"] == "servo_lost" and expected - 1 <= res["steps_done"] <= expected + 1
     lost = [s for s in res["emulator"]["servos"] if not s["present"]]
     assert [s["id"] for s in lost] == [5]
     assert 5 in res["safe_stop"]["unconfirmed"]

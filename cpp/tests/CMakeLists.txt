@@ -47,6 +47,8 @@ snakecpp_add_test(test_firmware_units test_firmware_units.cpp)
 target_link_libraries(test_firmware_units PRIVATE snakecpp_config)
 snakecpp_add_test(test_firmware_loop test_firmware_loop.cpp)
 target_link_libraries(test_firmware_loop PRIVATE snakecpp_config)
+# The UDP head pose source (SNKP datagrams): the checks, and the source on a localhost socket.
+snakecpp_add_test(test_firmware_mocap test_firmware_mocap.cpp)
 # Optional libFuzzer build of the same target (clang only): cmake -DSNAKECPP_LIBFUZZER=ON -DCMAKE_CXX_COMPILER=clang++
 option(SNAKECPP_LIBFUZZER "Build fuzz_dxl_parser_libfuzzer with -fsanitize=fuzzer (clang)" OFF)
 if(SNAKECPP_LIBFUZZER AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -176,7 +176,8 @@ TEST(FirmwareLoop, RefusesAnotherServoModelWithoutEnablingTorque) {
 }
 
 TEST(FirmwareLoop, RefusesToStartAwayFromTheInitialShape) {
-  LoopRun r = run_loop("shape", paper_config(1.0), {}, {}, nullptr, /*place_initial_shape=*/false);
+  LoopRun r = run_loop("shape", paper_config(1.0, "[bus]\nhoming = false\n"), {}, {}, nullptr,
+                       /*place_initial_shape=*/false);
   EXPECT_EQ(r.result.cause, StopCause::kStartRefused);
   EXPECT_NE(r.result.message.find("start_tolerance"), std::string::npos) << r.result.message;
   for (const auto& s : r.servos) EXPECT_FALSE(s.torque);
@@ -201,7 +202,9 @@ TEST(FirmwareLoop, LostServoStopsSafely) {
   LoopRun r = run_loop("vanish", paper_config(3.0), f);
   EXPECT_EQ(r.result.cause, StopCause::kServoLost) << r.result.message;
   EXPECT_NE(r.result.message.find("servo 5"), std::string::npos) << r.result.message;
-  EXPECT_NEAR(r.result.steps_done, 20, 1);
+  // The emulator's clock runs from before the homing move (its settling cycles), the experiment's from after it.
+  EXPECT_GT(r.result.homing.steps, 0);
+  EXPECT_NEAR(r.result.steps_done, 20 - r.result.homing.steps, 1);
   expect_safe(r);
   EXPECT_FALSE(r.servos[4].present);
   EXPECT_TRUE(r.servos[4].watchdog_error);  // unreachable: its bus watchdog stopped it
@@ -236,4 +239,61 @@ TEST(FirmwareLoop, StopFlagStopsSafely) {
   EXPECT_GT(r.result.steps_done, 0);
   EXPECT_LT(r.result.steps_done, 2400);
   expect_safe(r);
+}
+
+TEST(FirmwareLoop, HomingMovesTheJointsToTheStartShapeFirst) {
+  // The servos start straight (every yaw joint at 0, the pitch joint of wheel 1 bent); the experiment must start at
+  // [initial] phi with the first mode's pitch pattern, reached at no more than homing_speed.
+  const std::string text = paper_config(1.0, "[bus]\nhoming_speed = 0.5\nhoming_tolerance = 0.01\n");
+  LoopRun r = run_loop("homing", text, {}, {}, nullptr, /*place_initial_shape=*/false, {}, {{4, 0.2}});
+  ASSERT_EQ(r.result.cause, StopCause::kFinished) << r.result.message;
+  EXPECT_TRUE(r.result.homing.done);
+  const double a = kPi<double> / 6;  // the paper's phi(0) = (a, -a, -a, 0, 0, a, a, 0, 0)
+  EXPECT_NEAR(r.result.homing.start_error, a, 1e-3);
+  EXPECT_LE(r.result.homing.final_error, 0.01);
+  // Bounded speed: a / 0.5 rad/s at least, plus the settling cycles.
+  EXPECT_GE(r.result.homing.duration, a / 0.5);
+  EXPECT_LT(r.result.homing.duration, 2 * a / 0.5 + 2.0);
+  ASSERT_EQ(r.result.steps_done, 20);
+  // The logged experiment starts at phi(0) (first row, t = 0).
+  const config::Config cfg = config::parse(text);
+  const int phi0 = column(r, "phi_0");
+  ASSERT_GE(phi0, 0);
+  EXPECT_NEAR(r.rows[0][0], 0.0, 1e-12);
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(r.rows[0][phi0 + i], cfg.initial.phi[i], 0.01) << "phi_" << i;
+  expect_safe(r);
+}
+
+TEST(FirmwareLoop, HomingThatCannotArriveStopsSafely) {
+  // A time limit far too short for the distance: exit 13 naming the joint, torque off.
+  LoopRun r = run_loop("homing_timeout", paper_config(1.0, "[bus]\nhoming_speed = 0.2\nhoming_timeout = 0.5\n"), {}, {},
+                       nullptr, /*place_initial_shape=*/false);
+  EXPECT_EQ(r.result.cause, StopCause::kHomingFailed) << r.result.message;
+  EXPECT_EQ(exit_code(r.result.cause), 13);
+  EXPECT_NE(r.result.message.find("homing_tolerance"), std::string::npos) << r.result.message;
+  EXPECT_NE(r.result.message.find("joint "), std::string::npos) << r.result.message;
+  EXPECT_FALSE(r.result.homing.done);
+  EXPECT_EQ(r.result.steps_done, 0);
+  for (const auto& s : r.servos) {
+    EXPECT_FALSE(s.torque) << "servo " << s.id;
+    EXPECT_NEAR(s.velocity_rad_s, 0.0, 1e-12);
+  }
+}
+
+TEST(FirmwareLoop, LogThroughTheRingEqualsTheInlineLog) {
+  // The writer thread must write exactly what the loop formatted inline would (virtual time: identical runs).
+  LoopRun a = run_loop("log_ring", paper_config(2.0));
+  LoopRun b = run_loop("log_inline", paper_config(2.0, "[bus]\nlog_thread = false\n"));
+  ASSERT_EQ(a.result.cause, StopCause::kFinished) << a.result.message;
+  ASSERT_EQ(b.result.cause, StopCause::kFinished) << b.result.message;
+  auto text = [](const std::string& dir) {
+    std::ifstream in(dir + "/log.csv");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  const std::string ta = text(a.dir), tb = text(b.dir);
+  EXPECT_EQ(a.rows.size(), 40u);
+  EXPECT_EQ(ta, tb);
+  EXPECT_GT(ta.size(), 1000u);
 }

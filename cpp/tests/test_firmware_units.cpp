@@ -8,6 +8,7 @@
 #include "snakecpp/config/config.hpp"
 #include "snakecpp/dynamixel/control_table.hpp"
 #include "snakecpp/firmware/bus_config.hpp"
+#include "snakecpp/firmware/homing.hpp"
 #include "snakecpp/firmware/joint_map.hpp"
 #include "snakecpp/firmware/lift_pattern.hpp"
 
@@ -163,6 +164,72 @@ TEST(BusConfig, DefaultsAndErrors) {
   EXPECT_EQ(watchdog_units(0.1), 5);
   EXPECT_EQ(watchdog_units(0.11), 6);  // rounded up: never sooner than asked
   EXPECT_EQ(watchdog_units(0), 0);
+}
+
+TEST(BusConfig, HomingKeys) {
+  const BusConfig b = read_bus_config(parse(""));
+  EXPECT_TRUE(b.homing);
+  EXPECT_DOUBLE_EQ(b.homing_speed, 0.3);
+  EXPECT_DOUBLE_EQ(b.homing_tolerance, 0.02);
+  EXPECT_DOUBLE_EQ(b.homing_timeout, 0.0);
+  EXPECT_FALSE(read_bus_config(parse("[bus]\nhoming = false\n")).homing);
+  EXPECT_NE(error_of("[bus]\nhoming_speed = 0\n").find("[bus] homing_speed = 0 is out of range"), std::string::npos);
+  EXPECT_NE(error_of("[bus]\nvelocity_limit = 1.0\nhoming_speed = 2.0\n").find("homing_speed = 2.0"),
+            std::string::npos);
+  EXPECT_NE(error_of("[bus]\nhoming_tolerance = 0.001\n").find("[bus] homing_tolerance"), std::string::npos);
+  EXPECT_NE(error_of("[bus]\nhoming_timeout = -1\n").find("[bus] homing_timeout"), std::string::npos);
+  EXPECT_NE(error_of("[bus]\nhoming = 3\n").find("homing"), std::string::npos);
+}
+
+TEST(HomingMove, ReachesTheTargetAtBoundedSpeedAndSettles) {
+  // A plant that does what it is told: yaw joints integrate u, pitch joints follow their goal at <= 1 rad/s.
+  BusConfig b;
+  b.homing_speed = 0.4;
+  b.homing_tolerance = 0.01;
+  const double dt = 0.01;
+  VectorN<double> phi_t(3), pitch_t(2), phi(3), pitch(2), u(3), goal(2);
+  phi_t << 0.5, -0.5, 0.0;
+  pitch_t << -0.1, 0.05;
+  phi << 0.0, 0.3, 0.2;
+  pitch << 0.2, 0.0;
+  HomingMove m(phi_t, pitch_t, b, dt);
+  m.begin(phi, pitch);
+  EXPECT_NEAR(m.start_error(), 0.8, 1e-12);  // phi_1: 0.3 -> -0.5
+  EXPECT_EQ(m.worst_slot(), 2);               // yaw phi_1 is slot 2 (joint 3)
+  EXPECT_NEAR(m.timeout(), 2 * 0.8 / 0.4 + 2, 1e-12);
+  HomingMove::Phase p = HomingMove::kMoving;
+  int k = 0;
+  for (; k < 2000 && p != HomingMove::kArrived; ++k) {
+    p = m.step(phi, pitch, u, goal);
+    ASSERT_NE(p, HomingMove::kTimedOut);
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_LE(std::abs(u(i)), b.homing_speed + 1e-12);
+      phi(i) += u(i) * dt;
+    }
+    for (int i = 0; i < 2; ++i) {
+      pitch(i) += std::clamp(goal(i) - pitch(i), -dt, dt);
+    }
+  }
+  ASSERT_EQ(p, HomingMove::kArrived);
+  EXPECT_GE(k * dt, 0.8 / 0.4);  // the speed bound made it take at least distance / speed
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(phi(i), phi_t(i), 0.01);
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(pitch(i), pitch_t(i), 0.01);
+  EXPECT_EQ(u.norm(), 0.0);  // the last command sent was a stop
+}
+
+TEST(HomingMove, TimesOutWhenAJointDoesNotMove) {
+  BusConfig b;
+  b.homing_timeout = 0.2;
+  const double dt = 0.05;
+  VectorN<double> phi_t = VectorN<double>::Constant(2, 0.3), pitch_t = VectorN<double>::Zero(1);
+  VectorN<double> phi = VectorN<double>::Zero(2), pitch = VectorN<double>::Zero(1), u(2), goal(1);
+  HomingMove m(phi_t, pitch_t, b, dt);
+  m.begin(phi, pitch);
+  HomingMove::Phase p = HomingMove::kMoving;
+  int k = 0;
+  for (; k < 100 && p != HomingMove::kTimedOut; ++k) p = m.step(phi, pitch, u, goal);  // the plant is stuck
+  EXPECT_EQ(p, HomingMove::kTimedOut);
+  EXPECT_EQ(k, 5);  // 5 x 0.05 s > 0.2 s
 }
 
 TEST(MocapConfig, PoseSourceKeysKeepTheCalibrationKeys) {

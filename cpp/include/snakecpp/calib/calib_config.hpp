@@ -50,12 +50,18 @@ struct MocapConfig {
   std::string head_body = "head";   ///< name of the head rigid body in the take
   std::string tail_body = "tail";   ///< name of the tail rigid body in the take
   // The head pose source of `snake-controller` (docs/firmware.md, "[mocap]"):
-  std::string source = "simulated"; ///< "simulated": the kinematic simulator driven by the measured joints
+  std::string source = "simulated"; ///< "simulated": the kinematic simulator driven by the measured joints;
+                                    ///< "udp": a pose stream (firmware/udp_pose.hpp, docs/firmware.md)
   double stale_timeout = 0.1;       ///< a pose older than this stops the loop (exit 8) [s]
   double noise_position = 0.0;      ///< simulated source: Gaussian noise on x_h, y_h [m]
   double noise_yaw = 0.0;           ///< simulated source: Gaussian noise on theta_h [rad]
   int seed = 1;                     ///< simulated source: noise seed
   double freeze_at = -1.0;          ///< simulated source: stops updating at this time (fault test) [s]; -1 never
+  std::string udp_address = "0.0.0.0";  ///< udp source: local IPv4 address to listen on
+  int udp_port = 9870;              ///< udp source: local UDP port
+  double startup_timeout = 2.0;     ///< udp source: wait this long for the first pose before refusing (exit 14) [s]
+  int max_rejected = 100;           ///< udp source: rejected datagrams (malformed, out of order) that stop the loop
+                                    ///< (exit 14); 0 = never stop, only count
 };
 
 /// [calibration]: the unknowns' initial values, what is held, bounds, noise model and solver settings.
@@ -91,13 +97,17 @@ inline MocapConfig read_mocap_config(const config::Config& cfg) {
   m.up_axis = r.string("up_axis", m.up_axis, {"y", "z"});
   m.head_body = r.string("head_body", m.head_body);
   m.tail_body = r.string("tail_body", m.tail_body);
-  m.source = r.string("source", m.source, {"simulated"});
+  m.source = r.string("source", m.source, {"simulated", "udp"});
   m.stale_timeout = r.number("stale_timeout", m.stale_timeout, Range::open_closed(0, 10));
   m.noise_position = r.number("noise_position", m.noise_position, Range::closed(0, 1));
   m.noise_yaw = r.number("noise_yaw", m.noise_yaw, Range::closed(0, 1));
   m.seed = r.integer("seed", m.seed, 0, 2147483647);
   m.freeze_at = r.number("freeze_at", m.freeze_at, Range::any());
   if (m.freeze_at != -1.0 && !(m.freeze_at >= 0)) r.fail("[mocap] freeze_at must be >= 0 (or -1: never)");
+  m.udp_address = r.string("udp_address", m.udp_address);
+  m.udp_port = r.integer("udp_port", m.udp_port, 1, 65535);
+  m.startup_timeout = r.number("startup_timeout", m.startup_timeout, Range::open_closed(0, 60));
+  m.max_rejected = r.integer("max_rejected", m.max_rejected, 0, 1000000000);
   r.finish();
   if (m.head_body.empty() || m.tail_body.empty()) r.fail("[mocap] head_body and tail_body must not be empty");
   if (m.head_body == m.tail_body) r.fail("[mocap] head_body and tail_body must name different rigid bodies");

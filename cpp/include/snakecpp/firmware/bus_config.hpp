@@ -51,7 +51,15 @@ struct BusConfig {
   int return_delay = 0;                ///< Return Delay Time (9) written at start, in 2 us units (0..254)
   bool fast_read = true;               ///< try Fast Sync Read (falls back to Sync Read)
   int max_missed = 5;                  ///< consecutive missed deadlines that stop the loop (exit 7)
-  double start_tolerance = 0.2;        ///< |measured - [initial] phi| allowed at start [rad] (real bus only)
+  double start_tolerance = 0.2;        ///< homing = false: |measured - [initial] phi| allowed at start [rad]
+  bool homing = true;                  ///< move to the start shape before the experiment (firmware/homing.hpp)
+  double homing_speed = 0.3;           ///< homing: largest joint speed [rad/s], <= velocity_limit
+  double homing_tolerance = 0.02;      ///< homing: arrived when every |joint - target| <= this [rad]
+  double homing_timeout = 0.0;         ///< homing: time limit [s]; 0 = 2 x largest distance / homing_speed + 2 s
+  double spin = 0.0002;                ///< real time: sleep to this long before a deadline, then spin to it [s]
+  int realtime_priority = 0;           ///< real time: SCHED_FIFO priority 1..99 asked for at start; 0 = none
+  bool lock_memory = true;             ///< real time: mlockall + pre-fault the stack at start (warn if refused)
+  bool log_thread = true;              ///< log.csv through a ring and a writer thread (firmware/log_ring.hpp)
   double yaw_limit = 0.0;              ///< stop when a measured |phi_i| exceeds this [rad] (exit 9); 0 = off
   double emulator_acceleration = 0.0;  ///< --emulate: physical acceleration limit of the outputs [rad/s^2]; 0 none
   /// --emulate: the latency allowance used instead of `latency_allowance` [s]. The emulated servos are a thread on
@@ -113,6 +121,19 @@ inline BusConfig read_bus_config(const config::Config& cfg) {
   b.fast_read = r.boolean("fast_read", b.fast_read);
   b.max_missed = r.integer("max_missed", b.max_missed, 1, 1000000);
   b.start_tolerance = r.number("start_tolerance", b.start_tolerance, Range::open_closed(0, kPi<double>));
+  b.homing = r.boolean("homing", b.homing);
+  b.homing_speed = r.number("homing_speed", b.homing_speed, Range::open_closed(0, max_velocity_limit()));
+  if (b.homing_speed > b.velocity_limit)
+    r.fail("[bus] homing_speed = " + std::to_string(b.homing_speed) + " must be <= velocity_limit = " +
+           std::to_string(b.velocity_limit) + " rad/s");
+  b.homing_tolerance = r.number("homing_tolerance", b.homing_tolerance, Range::closed(0.01, 0.5));  // >= 0.01: gain x tol above half a velocity step
+  b.homing_timeout = r.number("homing_timeout", b.homing_timeout, Range::closed(0, 600));
+  b.spin = r.number("spin", b.spin, Range::closed(0, 0.002));
+  if (b.spin >= cfg.control.dt)
+    r.fail("[bus] spin = " + std::to_string(b.spin) + " must be below dt = " + std::to_string(cfg.control.dt) + " s");
+  b.realtime_priority = r.integer("realtime_priority", b.realtime_priority, 0, 99);
+  b.lock_memory = r.boolean("lock_memory", b.lock_memory);
+  b.log_thread = r.boolean("log_thread", b.log_thread);
   b.yaw_limit = r.number("yaw_limit", b.yaw_limit, Range::closed(0, 100));
   b.emulator_acceleration = r.number("emulator_acceleration", b.emulator_acceleration, Range::closed(0, 1e6));
   b.emulator_latency_allowance = r.number("emulator_latency_allowance", b.emulator_latency_allowance, Range::closed(0, 1));

@@ -61,8 +61,9 @@ inline double monotonic_now() {
 /// Absolute deadlines on CLOCK_MONOTONIC.
 class RealTimeClock final : public LoopClock {
  public:
-  /// A clock of period `dt` [s].
-  explicit RealTimeClock(double dt) : LoopClock(dt) {}
+  /// A clock of period `dt` [s] that sleeps until `spin` seconds before each deadline and spins on the clock
+  /// for the rest (0: sleep to the deadline itself).
+  explicit RealTimeClock(double dt, double spin = 0.0) : LoopClock(dt), spin_ns_(static_cast<long long>(spin * 1e9 + 0.5)) {}
   void start() override {
     clock_gettime(CLOCK_MONOTONIC, &t0_);
     t0s_ = static_cast<double>(t0_.tv_sec) + 1e-9 * static_cast<double>(t0_.tv_nsec);
@@ -73,10 +74,26 @@ class RealTimeClock final : public LoopClock {
     timespec d{};
     d.tv_sec = t0_.tv_sec + static_cast<time_t>(ns / 1000000000LL);
     d.tv_nsec = static_cast<long>(ns % 1000000000LL);
+    // Sleep to `spin` before the deadline (the kernel's wake-up is late by its timer slack and scheduling), then
+    // spin on clock_gettime (vDSO, no syscall) to the deadline itself.
+    timespec w = d;
+    if (spin_ns_ > 0) {
+      long long wn = static_cast<long long>(w.tv_sec) * 1000000000LL + w.tv_nsec - spin_ns_;
+      w.tv_sec = static_cast<time_t>(wn / 1000000000LL);
+      w.tv_nsec = static_cast<long>(wn % 1000000000LL);
+    }
     for (;;) {
       if (stop && *stop) break;
-      const int r = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &d, nullptr);
+      const int r = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &w, nullptr);
       if (r == 0 || r != EINTR) break;
+    }
+    if (spin_ns_ > 0) {
+      timespec now_ts{};
+      for (;;) {
+        if (stop && *stop) break;
+        clock_gettime(CLOCK_MONOTONIC, &now_ts);
+        if (now_ts.tv_sec > d.tv_sec || (now_ts.tv_sec == d.tv_sec && now_ts.tv_nsec >= d.tv_nsec)) break;
+      }
     }
     const double late = now() - deadline(k);
     return late > 0 ? late : 0.0;
@@ -85,8 +102,9 @@ class RealTimeClock final : public LoopClock {
   bool realtime() const override { return true; }
 
  private:
-  timespec t0_{};   ///< start
-  double t0s_ = 0;  ///< start [s]
+  long long spin_ns_ = 0;  ///< spin before each deadline [ns]
+  timespec t0_{};          ///< start
+  double t0s_ = 0;         ///< start [s]
 };
 
 /// The emulator's virtual clock.

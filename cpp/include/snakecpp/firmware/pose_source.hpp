@@ -11,13 +11,15 @@
 ///     const PoseSample& p = src.latest();          // p.head, p.stamp
 ///     if (now - p.stamp > timeout) ...             // stale: the loop stops (exit 8)
 ///
-/// A motion-capture client (OptiTrack Motive over NatNet, as in the paper's Section V: "the latest captured
-/// values are used in the controller") implements the same interface: a receive thread stores the newest
-/// rigid-body pose of the head with the time it was captured, mapped to the floor frame with [mocap] up_axis and
-/// corrected by the calibrated head body offset; `observe_joints` does nothing; `latest` returns the newest
-/// pose. It is not part of this release: [mocap] source accepts only "simulated" (docs/firmware.md).
+/// Sources: `SimulatedPoseSource` (firmware/simulated_pose.hpp, [mocap] source = "simulated", the embedded
+/// default) and `UdpPoseSource` (firmware/udp_pose.hpp, source = "udp"): a motion-capture client as in the
+/// paper's Section V ("the latest captured values are used in the controller"): a receive thread keeps the
+/// newest head pose of a datagram stream; `observe_joints` takes it; `latest` returns it.
 ///
 /// \warning `latest()` must not block or allocate: the loop calls it once per cycle inside its deadline.
+#include <csignal>
+#include <cstddef>
+
 #include "snakecpp/types.hpp"
 
 namespace snakecpp::firmware {
@@ -33,6 +35,9 @@ struct PoseSample {
 class HeadPoseSource {
  public:
   virtual ~HeadPoseSource() = default;
+  /// Called before anything moves: waits up to `timeout_s` for the first measurement (returns early, false, when
+  /// `*stop` is set). False: no pose, the loop refuses to start (exit 14). A simulated source is always ready.
+  virtual bool wait_ready(double /*timeout_s*/, const volatile std::sig_atomic_t* /*stop*/) { return true; }
   /// Called once before the first cycle with the measured yaw angles and the loop time.
   virtual void start(const VectorN<double>& phi, double now) = 0;
   /// Called every cycle with the yaw angles just read and the loop time; a simulated source moves its robot
@@ -46,6 +51,10 @@ class HeadPoseSource {
   virtual double slip() const = 0;
   /// A short name for logs ("simulated").
   virtual const char* name() const = 0;
+  /// Measurements rejected so far (malformed, out of order); 0 for a source that cannot reject.
+  virtual std::size_t rejected() const { return 0; }
+  /// A sentence on the last rejection ("" if none); valid until the next observe_joints.
+  virtual const char* last_reject() const { return ""; }
 };
 
 }  // namespace snakecpp::firmware
