@@ -8,7 +8,8 @@
 Every config runs through ``snakecpp.experiment.simulate`` (the code path of ``snakecpp simulate CONFIG --engine
 kinematic|mujoco --out DIR``) into ``OUT/<name>[-tag]/{kinematic,mujoco}/``. ``--set KEY=VALUE`` adds ``[engine]``
 keys for the MuJoCo run: the script writes ``OUT/<name>-tag/config.toml`` with ``include = [CONFIG]`` and the keys
-(the kinematic run uses the same file and ignores [engine]). The tables go to ``OUT/report.md`` and
+(the kinematic run uses the same file and ignores [engine]); ``--set SECTION.KEY=VALUE`` sets another section's
+key for both engines (``--set control.dt=0.025``). The tables go to ``OUT/report.md`` and
 ``OUT/report.json`` (and, with ``--figures DIR``, also to ``DIR/mujoco_report[-tag].{md,json}`` with the plots
 ``DIR/mujoco_<name>[-tag]_{paths,errors}.png``). Runs are sequential: one MuJoCo simulation at a time.
 
@@ -21,6 +22,7 @@ The MuJoCo errors are those the controller saw (mocap); ``true`` rows use the ph
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import math
 import sys
@@ -51,12 +53,18 @@ def _value(text: str):
 
 
 def variant_config(config: Path, sets: dict, out: Path) -> Path:
-    """A config that includes ``config`` and adds ``[engine]`` keys (TOML scalars)."""
+    """A config that includes ``config`` and adds keys (TOML scalars): ``key`` goes to [engine],
+    ``section.key`` to [section] (e.g. ``control.dt``; the kinematic run sees those too)."""
     if not sets:
         return config
-    lines = [f'include = ["{config.resolve()}"]', "", "[engine]"]
+    lines = [f'include = ["{config.resolve()}"]']
+    tables: dict = {}
     for k, v in sets.items():
-        lines.append(f"{k} = {json.dumps(v) if isinstance(v, str) else repr(v).lower() if isinstance(v, bool) else v}")
+        section, key = k.split(".", 1) if "." in k else ("engine", k)
+        tables.setdefault(section, []).append(
+            f"{key} = {json.dumps(v) if isinstance(v, str) else repr(v).lower() if isinstance(v, bool) else v}")
+    for section, items in tables.items():
+        lines += ["", f"[{section}]"] + items
     out.mkdir(parents=True, exist_ok=True)
     path = out / "config.toml"
     path.write_text("\n".join(lines) + "\n")
@@ -272,9 +280,12 @@ def plot_errors(name: str, lk, lm, joint_limit: float, path: Path) -> None:
     axs[1].set_yscale("log")
     axs[1].set_ylim(1e-5, 3)
     axs[1].set_ylabel("orientation\nerror [rad]")
-    axs[2].plot(lm["t"], 1e3 * lm["slip"], color="C3", lw=0.6, label="MuJoCo: largest grounded wheel (max over step)")
+    axs[2].plot(lm["t"], 1e3 * lm["slip"], color="C3", lw=0.6, label="MuJoCo, eq. (1) at the axle: largest grounded wheel")
     if "slip_mean" in lm:
         axs[2].plot(lm["t"], 1e3 * lm["slip_mean"], color="k", lw=0.8, label="mean over grounded wheels")
+    if "contact_slip_mean" in lm:
+        axs[2].plot(lm["t"], 1e3 * lm["contact_slip_mean"], color="C2", lw=0.8,
+                    label="mean sliding at the tyre contacts")
     sw = np.flatnonzero(np.diff(lm["mode"]) != 0) + 1
     for s in sw:
         axs[2].axvline(lm["t"][s], color="0.7", lw=0.5, zorder=0)
@@ -343,7 +354,8 @@ def run_config(config: Path, out: Path, sets: dict, tag: str, reuse: bool, frame
     mk = metrics(lk, runs["kinematic"], cfg.joint_limit, doc, None, t_healthy)
     mm = metrics(lm, runs["mujoco"], cfg.joint_limit, doc, mj_report, t_healthy)
     planar = snakecpp.PlanarModel(cfg.n, cfg.link_length)
-    return {"name": name, "config": str(config), "engine_keys": sets, "kinematic": mk, "mujoco": mm,
+    return {"name": name, "config": str(config), "config_sha1": hashlib.sha1(Path(config).read_bytes()).hexdigest(),
+            "engine_keys": sets, "kinematic": mk, "mujoco": mm,
             "candidates": runs["mujoco"].get("candidates"), "_logs": (lk, lm, planar, cfg.joint_limit, cfg.wheel)}
 
 
