@@ -479,3 +479,29 @@ def test_runner_lift_hold_and_margin_filter_columns(tmp_path):
     assert np.all(log["support_margin"][log["selected"] > 0] >= 0.01)  # the filter saw the same encoder angles
     s = summarize(log, candidates=80)
     assert s["steps"] == 90 and s["distinct_modes"] == len(np.unique(modes))
+
+
+def _switch_at_rest(pitch_rate, T=0.4, dt=0.025):
+    """Integrated mean contact sliding [m] of the grounded pairs over one mode switch at rest, and the heights."""
+    robot = MujocoRobot(RobotParams(n=9), seed=1)
+    g0 = np.array([1, 0, 1, 1, 0, 1, 0, 1, 1], bool)
+    g1 = np.array([1, 1, 0, 1, 1, 0, 1, 0, 1], bool)
+    robot.reset(HEAD0, PHI_CAGING, grounded=g0, settle=0.5)
+    robot.pitch_rate = pitch_rate
+    robot.set_yaw_velocity(np.zeros(9))
+    robot.set_grounded(g1)
+    slid = 0.0
+    for _ in range(int(round(T / dt))):
+        robot.step(dt)
+        slid += dt * np.nanmean(np.where(g1, robot.step_contact_slip(), np.nan))
+    return slid, robot.wheel_heights(), g1
+
+
+def test_pitch_profile_makes_a_mode_switch_gentler():
+    # Measured (docs/mujoco.md): a step of the pitch set-points slides the grounded tyres 0.076 mm (mean over the
+    # pairs) during a switch at rest; a 0.5 rad/s profile (the lift changes the pitch angles by up to ~0.1 rad, so
+    # about 0.2 s) 0.010 mm, and the switch is still complete after 0.4 s.
+    step, _, _ = _switch_at_rest(0.0)
+    slow, h, g = _switch_at_rest(0.5)
+    assert step > 3 * slow
+    assert h[~g].min() > 3e-3 and h[g].max() < 0.5e-3

@@ -123,6 +123,9 @@ class MujocoRobot:
         self.lift_method = "tyres"
         self._pitch_target = np.zeros(n - 1)
         self._pitch_integral = np.zeros(n - 1)
+        #: largest speed [rad/s] of the pitch set-point (like the servo's Profile Velocity); 0: a mode's shape is
+        #: commanded at once (a step) and the position loop alone sets how fast the wheels rise and come down
+        self.pitch_rate = 0.0
         self.reset([0.0, 0.0, math.pi], np.zeros(n), settle=0.0)
 
     # ------------------------------------------------------------------ state
@@ -279,6 +282,12 @@ class MujocoRobot:
         shifts the set-point until the joint sits at the target despite gravity, within +-pitch_i_limit."""
         p = self.params
         pitch = self._shape(self.data.qpos[self.yaw_qpos])
+        if self.pitch_rate > 0:  # profile: the set-point moves towards the shape at pitch_rate
+            if dt > 0:
+                step = self.pitch_rate * dt
+                pitch = self._pitch_target + np.clip(pitch - self._pitch_target, -step, step)
+            else:
+                pitch = self._pitch_target
         self._pitch_target = pitch
         if dt > 0:
             err = pitch - self.data.qpos[self.pitch_qpos]

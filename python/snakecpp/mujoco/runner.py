@@ -26,7 +26,9 @@ Config sections read here (all keys optional; an unknown key is an error that li
                their grounded tyres' support polygon, see .loop.MarginLoop; absent = off),
                support_margin_predict (bool; also along the kinematic prediction of the hold t_sigma),
                lift_hold (s; after a mode switch send u = 0 for this long while the pitch servos lift and set
-               down the wheels: "lift before move"; 0 = off)
+               down the wheels: "lift before move"; 0 = off),
+               pitch_rate (rad/s; the pitch set-points move to a new mode's shape at this speed, like the servo's
+               Profile Velocity; 0 = at once)
     [mocap]    rate (Hz), noise (m), angle_noise (rad)    -- other keys belong to the hardware side and are ignored
     [object]   radius, mass, height, friction, x, y       -- x, y default to a point inside the initial body loop
 """
@@ -49,7 +51,7 @@ ENGINE_KEYS = {
     "type": str, "timestep": float, "seed": int, "settle": float, "lift_angle": float, "friction": float,
     "link_mass": float, "wheel_mass": float, "wheel_radius": float, "stall_torque": float,
     "frames_every": float, "frame_width": int, "frame_height": int, "support_margin": float, "lift_hold": float,
-    "frame_camera": str, "support_margin_predict": bool,
+    "frame_camera": str, "support_margin_predict": bool, "pitch_rate": float,
 }
 MOCAP_KEYS = {"rate": float, "noise": float, "angle_noise": float}
 OBJECT_KEYS = {"radius": float, "mass": float, "height": float, "friction": float, "x": float, "y": float}
@@ -179,6 +181,10 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
                         mocap_rate=mocap.get("rate", 120.0), mocap_noise=mocap.get("noise", 0.001),
                         mocap_angle_noise=mocap.get("angle_noise", 0.002))
     robot.reset(head0, phi0, settle=engine.get("settle", 0.3))
+    pitch_rate = engine.get("pitch_rate", 0.0)
+    if not (math.isfinite(pitch_rate) and 0.0 <= pitch_rate <= 100.0):
+        raise ValueError(f"[engine] pitch_rate = {pitch_rate!r} is out of range: need 0 <= pitch_rate <= 100 rad/s")
+    robot.pitch_rate = pitch_rate
 
     extra = ["x_true", "y_true", "theta_true", "slip_mean", "lift_min", "ground_max", "support_margin",
              "x_com", "y_com", "contact_slip", "contact_slip_mean"]
@@ -284,6 +290,7 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
             "min_margin": engine.get("support_margin"), "predict": loop.predict, "selections": -(-steps // loop.steps_per_mode),
             "fallbacks": loop.fallbacks, "candidates_filtered_out_total": loop.filtered_out_total}
         report["lift_hold"] = {"seconds": lift_hold, "steps_held": held_steps}
+    report["pitch_rate"] = pitch_rate
     if obj is not None:
         end = robot.object_pose()
         report["object"] = {"start": obj_start.tolist(), "end": end.tolist(),
