@@ -207,3 +207,23 @@ def test_cli_runs_the_handcart_on_mujoco(tmp_path, capsys):
     assert "candidates" in capsys.readouterr().out
     header = (tmp_path / "out" / "log.csv").read_text().splitlines()[0].split(",")
     assert header[-len(hc.extra_columns()):] == hc.extra_columns()
+
+
+def test_set_down_first_keeps_both_modes_wheels_down_at_a_switch(cfg):
+    bench = hc.HandcartBench(cfg)
+    bench.set_down_first = 0.15
+    bench.reset(*cfg.initial_state(), settle=0.3)
+    modes = np.asarray(cfg.modes(), dtype=bool)
+    a, b = modes[10], modes[21]
+    up_a, up_b = [i for i in range(15) if not a[i]], [i for i in range(15) if not b[i]]
+    only_b = [i for i in up_b if a[i]]  # grounded in a, lifted in b
+    assert only_b
+    bench.command(np.zeros(21), a)  # the first command of a run is a switch too: wait it out
+    bench.step(0.6)
+    assert bench.wheel_heights()[up_a].min() > 0.6 * bench.params.lift_height
+    bench.command(np.zeros(21), b)
+    bench.step(0.1)  # within set_down_first: the wheels that b lifts are still down
+    h = bench.wheel_heights()
+    assert np.abs(h[only_b]).max() < 2e-3  # measured 0.95 mm (6.3-7.6 mm with set_down_first = 0)
+    bench.step(0.5)  # after it: b's lifted wheels are up
+    assert bench.wheel_heights()[up_b].min() > 0.6 * bench.params.lift_height

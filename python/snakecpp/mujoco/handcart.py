@@ -70,7 +70,7 @@ from .runner import _typed
 ENGINE_KEYS = {
     "type": str, "timestep": float, "seed": int, "settle": float, "lift_angle": float, "friction": float,
     "link_mass": float, "wheel_mass": float, "wheel_radius": float, "stall_torque": float,
-    "pitch_hinge_limit": float, "pitch_kp": float, "pitch_kv": float, "tail_feedback": str,
+    "pitch_hinge_limit": float, "pitch_kp": float, "pitch_kv": float, "tail_feedback": str, "set_down_first": float,
     # "km": [k_m1, k_m2], eq. (17) on MuJoCo (read separately: a list), overriding [control] km
     "frames_every": float, "frame_width": int, "frame_height": int,
 }
@@ -81,6 +81,9 @@ PITCH_HINGE_LIMIT = 1.2
 #: 0.64 kg cantilever at about 0.2 m: with kp = 150 and kv = 1 its 10 Hz mode has a damping ratio of 0.2 and rings at
 #: every command change (7.9 mrad rms pitch error of the head with a noise-free mocap); kv = 3 gives 1.7 mrad.
 PITCH_KV = 3.0
+#: [s] default of ``[engine] set_down_first``: at a mode switch the new grounded wheels go down before the new lifted
+#: ones rise.
+SET_DOWN_FIRST = 0.0
 #: [object] keys: the cart (:class:`CartParams`).
 CART_KEYS = {"mass": float, "handle_radius": float, "wheel_radius": float, "length": float, "friction": float,
              "wheel_frictionloss": float, "tail_reach": float, "clearance": float}
@@ -288,6 +291,11 @@ class HandcartBench:
         self._pitch_integral = np.zeros(n - 1)
         self._mocap = np.zeros(12)
         self._next_mocap = 0.0
+        #: [s] at a mode switch, the wheels grounded in the old or the new mode stay down this long before the new
+        #: mode's lifted wheels rise (0: switch at once, as the planar bench)
+        self.set_down_first = 0.0
+        self._transition_mask = np.ones(n, dtype=bool)
+        self._transition_until = -np.inf
         self._slip_sum = np.zeros(n)
         self._slip_count = np.zeros(n)
         self._slip_max = np.full(n, np.nan)
@@ -454,6 +462,7 @@ class HandcartBench:
         base = np.zeros(self.n - 1)
         base[self.raised_pitch] = q[self.raised_column]
         self.grounded = np.ones(self.n, dtype=bool)
+        self._transition_until = -np.inf
         self._pitch_base, self._pitch_rate = base, np.zeros(self.n - 1)
         self._pitch_lift = np.zeros(self.n - 1)
         self._pitch_integral = np.zeros(self.n - 1)
@@ -493,6 +502,11 @@ class HandcartBench:
         self.data.ctrl[self.yaw_ff_act] = self.u[:self.n]
         self._pitch_rate = np.zeros(self.n - 1)
         self._pitch_rate[self.raised_pitch] = self.u[self.raised_column]
+        if self.set_down_first > 0 and not np.array_equal(g, self.grounded):
+            # A mode switch: first set the new mode's grounded wheels down while the old ones stay down, lift the
+            # others only after set_down_first seconds (the body never stands on fewer wheels than either mode).
+            self._transition_mask = self.grounded | g
+            self._transition_until = self.data.time + self.set_down_first
         self.grounded = g.copy()
         self._update_lift()
 
@@ -545,7 +559,8 @@ class HandcartBench:
 
     def _update_lift(self) -> None:
         p = self.params
-        self._pitch_lift = middle_lift(self.n, p.link_length, self.data.qpos[self.yaw_qpos], self.grounded, self.g0,
+        mask = self._transition_mask if self.data.time < self._transition_until - 1e-9 else self.grounded
+        self._pitch_lift = middle_lift(self.n, p.link_length, self.data.qpos[self.yaw_qpos], mask, self.g0,
                                        self.g1, p.lift_height, p.wheel_track, p.pitch_hinge_limit / 2)
 
     # ----------------------------------------------------------------------------------------------------- sensing
@@ -792,6 +807,10 @@ def run_handcart(config_path, out_dir, progress: Optional[Callable[[int, int], N
     modes = np.asarray(cfg.modes(), dtype=bool)
     bench = HandcartBench(cfg, params, cart, seed=engine.get("seed", 0), mocap_rate=mocap.get("rate", 120.0),
                           mocap_noise=mocap.get("noise", 0.001), mocap_angle_noise=mocap.get("angle_noise", 0.002))
+    sdf = engine.get("set_down_first", SET_DOWN_FIRST)
+    if not (math.isfinite(sdf) and 0.0 <= sdf <= 0.5):
+        raise ValueError(f"[engine] set_down_first = {sdf!r} is out of range: need 0 <= value <= 0.5 s")
+    bench.set_down_first = sdf
     target = bench.target
     head0, q0 = cfg.initial_state()
     bench.reset(np.asarray(head0), np.asarray(q0), settle=engine.get("settle", 0.3))
