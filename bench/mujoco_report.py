@@ -305,7 +305,7 @@ def plot_errors(name: str, lk, lm, joint_limit: float, path: Path) -> None:
     plt.close(fig)
 
 
-def frame_strip(frames_dir: Path, times: list, dt: float, path: Path, width: int = 400) -> list:
+def frame_strip(frames_dir: Path, times: list, dt: float, path: Path, width: int = 480) -> list:
     """The frames nearest to ``times`` side by side, labelled, as a palette PNG (small); returns the times used."""
     from PIL import Image, ImageDraw
 

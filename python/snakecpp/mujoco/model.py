@@ -238,7 +238,7 @@ def build_mjcf(params: RobotParams, obj: Optional[ObjectParams] = None) -> str:
   <visual><global offwidth="1280" offheight="960"/><quality shadowsize="2048"/></visual>
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.82 0.8" rgb2="0.72 0.72 0.7" width="512" height="512"/>
-    <material name="grid" texture="grid" texrepeat="100 100" reflectance="0.05"/>
+    <material name="grid" texture="grid" texrepeat="100 100" reflectance="0" specular="0.05"/>
   </asset>
   <worldbody>
     <light pos="0 0 3" dir="0 0 -1" directional="true"/>

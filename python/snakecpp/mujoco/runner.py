@@ -210,7 +210,7 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
         pts.append(body_loop(planar, head0, phi0))
         pts = np.vstack(pts)
         lo, hi = pts.min(axis=0), pts.max(axis=0)
-        view = {"lookat": 0.5 * (lo + hi), "distance": max(0.8, 1.25 * float(np.max(hi - lo)) + 0.3),
+        view = {"lookat": 0.5 * (lo + hi), "distance": max(0.8, 1.05 * float(np.max(hi - lo)) + 0.2),
                 "elevation": -75.0}
 
     dt, steps = cfg.dt, cfg.steps
