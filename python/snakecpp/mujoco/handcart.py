@@ -37,6 +37,11 @@ The model
   frictionless ball casters at the front (a shopping-cart layout: it rolls along its heading and turns about its
   rear axle). Its mass and sizes are ``[object]`` keys (:class:`CartParams`).
 
+Controller settings of the MuJoCo run that differ from the kinematic one: ``[engine] km`` overrides eq. (17)'s
+weights (the example: [0.3, 1.0] against singular configuration I of its U-shaped middle, which lets the whole body
+yaw on MuJoCo); ``[engine] set_down_first`` (off) orders the wheels at a mode switch. docs/handcart_mujoco.md has
+the measurements behind both.
+
 Servos: yaw joints in velocity mode (the planar bench's PI velocity loop and DC-motor line); every pitch joint in
 position mode with the integral term of the planar bench. The raised pitch joints follow the integral of their
 commanded rate (a ramp within each control period); the middle pitch joints (and corrections on the two boundary
@@ -323,7 +328,7 @@ class HandcartBench:
 
     def _fork(self, body, name: str, end: float, out: float, reach: float) -> None:
         """Arm + fork on an end link: ``end`` = x of the control point in the link frame, ``out`` = +-1 along x."""
-        c, p = self.cart_params, self.params
+        c = self.cart_params
         r, cl, t, w = c.handle_radius, c.clearance, 0.004, 0.012
         ctype, caff = _LINK
 
@@ -343,7 +348,6 @@ class HandcartBench:
         box("lip", reach + r + cl + t / 2, -(r + cl + t) / 2, t / 2, (r + cl + t) / 2)
         s = body.add_site()
         s.name, s.pos, s.size, s.rgba = f"{name}_grip", [end + out * reach, 0.0, 0.0], [0.003, 0, 0], [1, 0, 0, 1]
-        del p
 
     def _build(self) -> str:
         p, c, n, l = self.params, self.cart_params, self.n, self.params.link_length
