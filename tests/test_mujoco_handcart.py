@@ -9,8 +9,11 @@ import pytest
 
 import snakecpp.spatial as sp
 
-mujoco = pytest.importorskip("mujoco")
-from snakecpp.mujoco import handcart as hc  # noqa: E402
+try:  # snakecpp.mujoco first: it sets MUJOCO_GL (egl / osmesa) before mujoco is loaded
+    from snakecpp.mujoco import handcart as hc
+except ImportError as err:  # pragma: no cover - mujoco not installed
+    pytest.skip(f"MuJoCo bench unavailable: {err}", allow_module_level=True)
+import mujoco  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "handcart.toml"
@@ -227,3 +230,13 @@ def test_set_down_first_keeps_both_modes_wheels_down_at_a_switch(cfg):
     assert np.abs(h[only_b]).max() < 2e-3  # measured 0.95 mm (6.3-7.6 mm with set_down_first = 0)
     bench.step(0.5)  # after it: b's lifted wheels are up
     assert bench.wheel_heights()[up_b].min() > 0.6 * bench.params.lift_height
+
+
+def test_offscreen_frame_shows_the_scene(cfg, bench, tmp_path):
+    bench.reset(*cfg.initial_state(), settle=0.0)
+    img = bench.render(str(tmp_path / "frame.png"), 160, 120)
+    assert img.shape == (120, 160, 3) and img.dtype == np.uint8
+    assert img.std() > 10  # not a blank image
+    close = bench.render(None, 160, 120, distance=0.3, lookat=bench.grip_point("h"))
+    assert np.abs(close.astype(int) - img.astype(int)).mean() > 5  # another view
+    assert (tmp_path / "frame.png").stat().st_size > 1000
