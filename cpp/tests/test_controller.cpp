@@ -256,3 +256,26 @@ TEST(KinematicSimulator, FollowsTheJointInputAndReportsSlip) {
   sim.step(s, u, all, 0.05);
   EXPECT_LT((s.phi - (phi0 + 0.05 * u)).norm(), 1e-14);
 }
+
+TEST(Target, PiecewiseLinearWithShorterWayAnglesAndFiniteKnots) {
+  Vector6<double> w0, w1;
+  w0 << 0, 0, 3.0, 1, 0, -3.0;
+  w1 << 1, 2, -3.0, 2, 0, 3.0;  // angles 0.28 rad away the short way round (through +-pi)
+  PiecewiseLinearTarget target(w0, {10.0}, {w1});
+  Vector6<double> w, w_dot;
+  target.at(5.0, w, w_dot);
+  EXPECT_NEAR(w(0), 0.5, 1e-12);
+  EXPECT_NEAR(w(1), 1.0, 1e-12);
+  EXPECT_NEAR(w(2), 3.0 + (2 * kPi<double> - 6.0) / 2, 1e-12);  // up through pi, not down through 0
+  EXPECT_NEAR(w(5), -3.0 - (2 * kPi<double> - 6.0) / 2, 1e-12);
+  EXPECT_NEAR(w_dot(0), 0.1, 1e-12);
+  target.at(11.0, w, w_dot);  // after the last knot: at rest
+  EXPECT_EQ(w_dot.norm(), 0.0);
+  EXPECT_NEAR(w(0), 1.0, 1e-12);
+  Vector6<double> bad = w1;
+  bad(3) = std::nan("");
+  EXPECT_THROW(PiecewiseLinearTarget(w0, {10.0}, {bad}), std::invalid_argument);
+  EXPECT_THROW(PiecewiseLinearTarget(bad, {10.0}, {w1}), std::invalid_argument);
+  EXPECT_THROW(PiecewiseLinearTarget(w0, {std::numeric_limits<double>::infinity()}, {w1}), std::invalid_argument);
+  EXPECT_THROW(PiecewiseLinearTarget(w0, {10.0, 10.0}, {w1, w1}), std::invalid_argument);
+}

@@ -1,6 +1,9 @@
 // Mode candidates of conditions (i), (ii') and (iii).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "snakecpp/modes.hpp"
 
 using namespace snakecpp;
@@ -56,4 +59,25 @@ TEST(Modes, RejectsParametersOutOfRange) {
   EXPECT_THROW(candidate_modes(9, 8, ModeRules{2, 4, 2}), std::invalid_argument);
   EXPECT_THROW(candidate_modes(9, 8, ModeRules{4, 4, 0}), std::invalid_argument);
   EXPECT_TRUE(candidate_modes(6, 5, ModeRules{4, 4, 2}).empty());  // n_g > n - n_l: no mode
+}
+
+TEST(Modes, BestCandidateTakesTheLargestScoreFirstOnTiesAndNeverNaN) {
+  const auto modes = candidate_modes(9, 8, ModeRules{4, 4, 2});
+  // Score = the mask value: the largest mask wins.
+  const auto [i, v] = best_candidate(modes, [](const Grounded& g) { return static_cast<double>(g.to_ulong()); });
+  EXPECT_EQ(modes[i], modes.back());
+  EXPECT_EQ(v, static_cast<double>(modes.back().to_ulong()));
+  // Equal scores: the first candidate.
+  EXPECT_EQ(best_candidate(modes, [](const Grounded&) { return 1.0; }).first, 0);
+  // NaN never wins over a number, wherever it stands; all NaN gives (0, -inf).
+  const Grounded third = modes[2];
+  const auto nan_but_third = best_candidate(modes, [&](const Grounded& g) {
+    return g == third ? -5.0 : std::numeric_limits<double>::quiet_NaN();
+  });
+  EXPECT_EQ(nan_but_third.first, 2);
+  EXPECT_EQ(nan_but_third.second, -5.0);
+  const auto all_nan = best_candidate(modes, [](const Grounded&) { return std::nan(""); });
+  EXPECT_EQ(all_nan.first, 0);
+  EXPECT_TRUE(std::isinf(all_nan.second) && all_nan.second < 0);
+  EXPECT_THROW(best_candidate(std::vector<Grounded>{}, [](const Grounded&) { return 0.0; }), std::invalid_argument);
 }

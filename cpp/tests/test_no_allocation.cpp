@@ -1,26 +1,15 @@
 // The control step allocates nothing after setup: a counting global operator new around the calls.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include "snakecpp/control_loop.hpp"
 #include "snakecpp/controller.hpp"
 #include "snakecpp/kinematic_simulator.hpp"
 #include "snakecpp/modes.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+// Counting allocator for this test binary: the step under test must not touch the heap.
+#include "allocation_counter.hpp"
+using snakecpp::test::allocations;
 
 using namespace snakecpp;
 
@@ -37,7 +26,7 @@ TEST(NoAllocation, ControllerStepModeCostAndSimulatorStep) {
   Vector6<double> w_d = c.regulated(s.head, s.phi), w_d_dot = Vector6<double>::Constant(0.001);
   // Warm up once (first use may size internal buffers), then count.
   c.input(s.head, s.phi, modes[0], w_d, w_d_dot);
-  const long before = g_allocations.load();
+  const long before = allocations();
   double sink = 0;
   for (int k = 0; k < 200; ++k) {
     const Grounded& mode = modes[k % modes.size()];
@@ -45,14 +34,14 @@ TEST(NoAllocation, ControllerStepModeCostAndSimulatorStep) {
     sink += in.u.sum() + c.mode_cost(s.head, s.phi, mode);
     sink += sim.step(s, in.u, mode, 0.05);
   }
-  EXPECT_EQ(g_allocations.load() - before, 0) << "heap allocations in the control step";
+  EXPECT_EQ(allocations() - before, 0) << "heap allocations in the control step";
   EXPECT_TRUE(std::isfinite(sink));
 }
 
 TEST(NoAllocation, CounterSeesAllocations) {
   // The counter works: a std::vector does allocate.
-  const long before = g_allocations.load();
+  const long before = allocations();
   std::vector<double>* v = new std::vector<double>(100);
-  EXPECT_GT(g_allocations.load() - before, 0);
+  EXPECT_GT(allocations() - before, 0);
   delete v;
 }

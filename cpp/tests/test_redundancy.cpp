@@ -5,9 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <random>
 #include <vector>
 
@@ -17,15 +14,9 @@
 #include "snakecpp/modes.hpp"
 #include "snakecpp/redundancy.hpp"
 
-// Counting allocator for this test binary: the clamped control step must not touch the heap.
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+// Counting allocator for this test binary: the step under test must not touch the heap.
+#include "allocation_counter.hpp"
+using snakecpp::test::allocations;
 
 using namespace snakecpp;
 
@@ -243,11 +234,14 @@ TEST(Redundancy, ClampedStepDoesNotAllocate) {
   Vector6<double> w_d = c.regulated(head, phi), w_d_dot;
   w_d_dot << 0.02, -0.02, 0.05, -0.05, 0.03, 0.1;
   c.input(head, phi, modes[0], w_d, w_d_dot);  // warm up
-  const long before = g_allocations.load();
+  const long before = allocations();
   int active = 0;
   for (const auto& mode : modes) active += c.input(head, phi, mode, w_d, w_d_dot).active_limits > 0;
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(allocations() - before, 0);
   EXPECT_GT(active, 0) << "the QP must have run for the check to mean anything";
+  void* volatile probe = ::operator new(16);  // the counter is live in this executable
+  ::operator delete(probe);
+  EXPECT_GT(allocations() - before, 0);
 }
 
 // The paper's Section V start with the clamped resolution: whatever the controller does, no joint leaves

@@ -2,24 +2,13 @@
 // (its own executable, because it replaces operator new).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include "snakecpp/spatial/spatial_loop.hpp"
 #include "snakecpp/spatial/spatial_modes.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+// Counting allocator for this test binary: the step under test must not touch the heap.
+#include "allocation_counter.hpp"
+using snakecpp::test::allocations;
 
 using namespace snakecpp;
 using namespace snakecpp::spatial;
@@ -47,7 +36,7 @@ TEST(SpatialNoAllocation, ControllerModeSelectionSimulatorAndLoopStep) {
   // Warm up once, then count.
   c.input(s.head, s.phi_bar, modes[0], w0, w_d_dot);
   loop.step();
-  const long before = g_allocations.load();
+  const long before = allocations();
   double sink = 0;
   for (int k = 0; k < 100; ++k) {
     const Grounded& mode = modes[k % modes.size()];
@@ -57,13 +46,13 @@ TEST(SpatialNoAllocation, ControllerModeSelectionSimulatorAndLoopStep) {
     sink += loop.step().V_m;
   }
   sink += c.select_mode(s.head, s.phi_bar, modes).second;
-  EXPECT_EQ(g_allocations.load() - before, 0) << "heap allocations in the 3D control step";
+  EXPECT_EQ(allocations() - before, 0) << "heap allocations in the 3D control step";
   EXPECT_TRUE(std::isfinite(sink));
 }
 
 TEST(SpatialNoAllocation, CounterSeesAllocations) {
-  const long before = g_allocations.load();
+  const long before = allocations();
   std::vector<double>* v = new std::vector<double>(100);
-  EXPECT_GT(g_allocations.load() - before, 0);
+  EXPECT_GT(allocations() - before, 0);
   delete v;
 }

@@ -48,6 +48,7 @@
 #include <vector>
 
 #include "snakecpp/angles.hpp"
+#include "snakecpp/modes.hpp"
 #include "snakecpp/planar_model.hpp"
 #include "snakecpp/redundancy.hpp"
 #include "snakecpp/subtask_cost.hpp"
@@ -307,17 +308,7 @@ class TwoPointController {
   /// Ties go to the first. \throws std::invalid_argument on an empty candidate set.
   std::pair<int, double> select_mode(const Vector3<double>& head, const VectorN<double>& phi,
                                      const std::vector<Grounded>& modes) {
-    if (modes.empty()) throw std::invalid_argument("modes: the candidate set is empty");
-    int best = -1;
-    double best_v = -1;
-    for (size_t c = 0; c < modes.size(); ++c) {
-      const double v = mode_cost(head, phi, modes[c]);
-      if (v > best_v) {
-        best_v = v;
-        best = static_cast<int>(c);
-      }
-    }
-    return {best, best_v};
+    return best_candidate(modes, [&](const Grounded& g) { return mode_cost(head, phi, g); });
   }
 
  private:

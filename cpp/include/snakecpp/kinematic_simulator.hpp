@@ -21,6 +21,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "snakecpp/held_input_rk4.hpp"
 #include "snakecpp/planar_model.hpp"
 
 namespace snakecpp {
@@ -96,22 +97,11 @@ class KinematicSimulator {
   /// Advances `state` by dt with u held constant in mode `grounded`; returns the largest slip [m/s].
   double step(RobotState& state, const VectorN<double>& u, const Grounded& grounded, double dt) {
     const double h = dt / substeps_;
-    double worst = 0, s = 0;
-    for (int k = 0; k < substeps_; ++k) {
-      // phi is linear in time under a held u, so only the head needs the RK4 stages.
-      const Vector3<double> k1 = head_velocity(state.head, state.phi, grounded, u, &s);
-      worst = std::max(worst, s);
-      phi_tmp_ = state.phi + 0.5 * h * u;
-      const Vector3<double> k2 = head_velocity(state.head + 0.5 * h * k1, phi_tmp_, grounded, u, &s);
-      worst = std::max(worst, s);
-      const Vector3<double> k3 = head_velocity(state.head + 0.5 * h * k2, phi_tmp_, grounded, u, &s);
-      worst = std::max(worst, s);
-      phi_tmp_ = state.phi + h * u;
-      const Vector3<double> k4 = head_velocity(state.head + h * k3, phi_tmp_, grounded, u, &s);
-      worst = std::max(worst, s);
-      state.head += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-      state.phi = phi_tmp_;
-    }
+    double worst = 0;
+    auto rate = [&](const Vector3<double>& head, const VectorN<double>& phi, double* slip) {
+      return head_velocity(head, phi, grounded, u, slip);
+    };
+    for (int k = 0; k < substeps_; ++k) held_input_rk4_step(state.head, state.phi, u, h, phi_tmp_, rate, worst);
     return worst;
   }
 

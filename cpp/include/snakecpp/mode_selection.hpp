@@ -29,6 +29,7 @@
 
 #include "snakecpp/controller.hpp"
 #include "snakecpp/kinematic_simulator.hpp"
+#include "snakecpp/modes.hpp"
 #include "snakecpp/target.hpp"
 
 namespace snakecpp {
@@ -85,17 +86,7 @@ class PredictiveModeSelector {
   /// The candidate of largest J: (index, J). \throws std::invalid_argument on an empty candidate set.
   std::pair<int, double> select(double t, const RobotState& state, const std::vector<Grounded>& modes,
                                 const PiecewiseLinearTarget& target) {
-    if (modes.empty()) throw std::invalid_argument("modes: the candidate set is empty");
-    int best = 0;
-    double best_J = -std::numeric_limits<double>::infinity();
-    for (size_t c = 0; c < modes.size(); ++c) {
-      const double J = objective(t, state, modes[c], target);
-      if (J > best_J) {
-        best_J = J;
-        best = static_cast<int>(c);
-      }
-    }
-    return {best, best_J};
+    return best_candidate(modes, [&](const Grounded& g) { return objective(t, state, g, target); });
   }
 
  private:

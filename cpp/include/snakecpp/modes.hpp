@@ -16,8 +16,10 @@
 /// One reading gives exactly 66: the head link carries no wheel, so a lifted run that starts at wheel 0 also
 /// leaves the head link unsupported and counts one longer in (iii) (`ModeRules::head_link_in_run`). The README
 /// ("Mode candidates") records the readings tried and what each gives.
+#include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "snakecpp/types.hpp"
@@ -72,6 +74,25 @@ inline std::vector<Grounded> candidate_modes(int n, int wheel, const ModeRules& 
     if (is_candidate(g, n, wheel, rules)) out.push_back(g);
   }
   return out;
+}
+
+/// The candidate of largest `score(modes[c])` and that score: eq. (18) over a finite candidate set, whatever J
+/// is (V_m now, the predicted J of eq. 19, the 3D model's V_m). Ties go to the first candidate; a NaN score never
+/// wins, so if every score is NaN the result is (0, -inf).
+/// \throws std::invalid_argument on an empty candidate set.
+template <typename Score>
+std::pair<int, double> best_candidate(const std::vector<Grounded>& modes, Score&& score) {
+  if (modes.empty()) throw std::invalid_argument("modes: the candidate set is empty");
+  int best = 0;
+  double best_score = -std::numeric_limits<double>::infinity();
+  for (size_t c = 0; c < modes.size(); ++c) {
+    const double v = score(modes[c]);
+    if (v > best_score) {
+      best_score = v;
+      best = static_cast<int>(c);
+    }
+  }
+  return {best, best_score};
 }
 
 }  // namespace snakecpp

@@ -40,6 +40,7 @@
 
 #include "snakecpp/angles.hpp"
 #include "snakecpp/controller.hpp"  // InputStatus, to_string(InputStatus)
+#include "snakecpp/modes.hpp"       // best_candidate
 #include "snakecpp/spatial/spatial_model.hpp"
 #include "snakecpp/subtask_cost.hpp"
 
@@ -204,17 +205,7 @@ class SpatialController {
   /// \throws std::invalid_argument on an empty candidate set.
   std::pair<int, double> select_mode(const Vector6<double>& head, const JointVector<double>& phi_bar,
                                      const std::vector<Grounded>& modes) {
-    if (modes.empty()) throw std::invalid_argument("modes: the candidate set is empty");
-    int best = 0;
-    double best_v = -std::numeric_limits<double>::infinity();
-    for (size_t c = 0; c < modes.size(); ++c) {
-      const double v = mode_cost(head, phi_bar, modes[c]);
-      if (v > best_v) {
-        best_v = v;
-        best = static_cast<int>(c);
-      }
-    }
-    return {best, best_v};
+    return best_candidate(modes, [&](const Grounded& g) { return mode_cost(head, phi_bar, g); });
   }
 
  private:

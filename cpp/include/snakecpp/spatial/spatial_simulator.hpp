@@ -26,6 +26,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "snakecpp/held_input_rk4.hpp"
 #include "snakecpp/spatial/spatial_model.hpp"
 
 namespace snakecpp::spatial {
@@ -74,21 +75,12 @@ class SpatialSimulator {
   double step(SpatialState& state, const JointVector<double>& u, const Grounded& grounded, double dt) {
     if (u.size() != model_.n_j()) throw std::invalid_argument("u must have n_j entries");
     const double h = dt / substeps_;
-    double worst = 0, s = 0;
+    double worst = 0;
+    auto rate = [&](const Vector6<double>& head, const JointVector<double>& phi_bar, double* slip) {
+      return head_rate(head, phi_bar, grounded, u, slip);
+    };
     for (int k = 0; k < substeps_; ++k) {
-      // phi_bar is linear in time under a held u: only the head needs the RK4 stages.
-      const Vector6<double> k1 = head_rate(state.head, state.phi_bar, grounded, u, &s);
-      worst = std::max(worst, s);
-      q_ = state.phi_bar + 0.5 * h * u;
-      const Vector6<double> k2 = head_rate(state.head + 0.5 * h * k1, q_, grounded, u, &s);
-      worst = std::max(worst, s);
-      const Vector6<double> k3 = head_rate(state.head + 0.5 * h * k2, q_, grounded, u, &s);
-      worst = std::max(worst, s);
-      q_ = state.phi_bar + h * u;
-      const Vector6<double> k4 = head_rate(state.head + h * k3, q_, grounded, u, &s);
-      worst = std::max(worst, s);
-      state.head += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-      state.phi_bar = q_;
+      held_input_rk4_step(state.head, state.phi_bar, u, h, q_, rate, worst);
       if (project_) {
         const Vector6<double> p = model_.project(state.head, state.phi_bar);
         max_drift_ = std::max(max_drift_, (p - state.head).cwiseAbs().maxCoeff());
