@@ -18,13 +18,23 @@ per servo), plain Sync Read (a status packet per servo), writing yaw and pitch g
 Bulk Write. The NumPy baseline (bench/numpy_baseline.py) times the same per-cycle compute (controller input +
 RK4 step) in the same run, for the C++/NumPy ratio.
 
-Usage: python bench/bench_loop.py [--config examples/tracking_paper.toml] [--out results.json]
+With --pty it measures the real-time loop instead: 200 Hz (dt = 5 ms, t_sigma = 0.5 s) for --seconds against the
+standalone `snake-dxl-emulator` on a pseudo-terminal at 4 Mbps, and reports missed deadlines and wake-up lateness;
+--fifo P asks for SCHED_FIFO priority P ([bus] realtime_priority for the controller, chrt for the emulator),
+--old-timing turns off the firmware measures of this round ([bus] spin = 0, lock_memory = false,
+log_thread = false) to compare in the same session.
+
+Usage: python bench/bench_loop.py [--config examples/tracking_paper.toml] [--out results.json] [--fifo P]
+       python bench/bench_loop.py --pty [--seconds 3] [--fifo P] [--old-timing] [--repeat N]
 """
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import platform
+import signal
 import subprocess
 import sys
 import tempfile
@@ -91,14 +101,92 @@ def numpy_cycle_seconds(config: Path, repeats: int = 200) -> float:
     return best
 
 
+OLD_TIMING = "spin = 0.0\nlock_memory = false\nlog_thread = false\n"
+
+
+def with_bus_keys(config: str, tmp: str, keys: str, control: dict[str, str] | None = None) -> str:
+    """A copy of `config` (its includes resolved by path) with extra [bus] keys and [control] replacements."""
+    text = Path(config).read_text()
+    base = Path(config).resolve().parent
+    text = text.replace('include = ["', f'include = ["{base}/')
+    for old, new in (control or {}).items():
+        text = text.replace(old, new)
+    if "[bus]" in text:
+        text = text.replace("[bus]\n", "[bus]\n" + keys, 1)
+    else:
+        text += "\n[bus]\n" + keys
+    path = Path(tmp) / "bench.toml"
+    path.write_text(text)
+    return str(path)
+
+
+def pty_run(args) -> int:
+    """200 Hz against snake-dxl-emulator on a pty: missed deadlines and lateness, per run."""
+    exe = Path(sys.executable).parent
+    fifo = ["chrt", "-f", str(args.fifo)] if args.fifo else []
+    keys = "max_missed = 1000000\nwatchdog = 0.1\nlatency_allowance = 0.02\n"
+    if args.fifo:
+        keys += f"realtime_priority = {args.fifo}\n"
+    if args.old_timing:
+        keys += OLD_TIMING
+    rows = []
+    for rep in range(args.repeat):
+        with tempfile.TemporaryDirectory() as tmp:
+            src = Path(tmp) / "src.toml"
+            text = (ROOT / "examples" / "tracking_paper.toml").read_text()
+            text = text.replace("[control]\n", f"[control]\nduration = {args.seconds}\n", 1)
+            text = text.replace("dt = 0.05", "dt = 0.005").replace("t_sigma = 2.0", "t_sigma = 0.5")
+            src.write_text(text)
+            cfg = with_bus_keys(str(src), tmp, keys)
+            a = math.pi / 6
+            phi = [a, -a, -a, 0, 0, a, a, 0, 0]
+            pos = [x for i, p in enumerate(phi) for x in ("--position", f"{2 * i + 1}={p}")]
+            emu = subprocess.Popen([*fifo, str(exe / "snake-dxl-emulator"), "--ids", "1-17", "--baud", "4000000",
+                                    "--return-delay", "0", *pos], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            path = emu.stdout.readline().strip()
+            load = os.getloadavg()[0]
+            try:
+                r = subprocess.run([str(exe / "snake-controller"), "--config", cfg, "--port", path, "--baud", "4000000",
+                                    "--quiet", "--out", tmp + "/o"], capture_output=True, text=True, timeout=120)
+            finally:
+                emu.send_signal(signal.SIGINT)
+                emu.wait(timeout=10)
+            if r.returncode != 0:
+                print(r.stderr, file=sys.stderr)
+                return 1
+            res = json.loads((Path(tmp) / "o" / "controller.json").read_text())
+        row = {"run": rep + 1, "load_1min": load, "steps": res["steps_done"], "missed": res["missed_deadlines"],
+               "missed_percent": 100 * res["missed_deadlines"] / res["steps_done"],
+               "lateness_us": res["lateness_us"], "cycle_us": res["cycle_us"], "compute_us": res["compute_us"],
+               "log_us": res.get("log_us"), "realtime_setup": res.get("realtime_setup")}
+        rows.append(row)
+        print(f"run {rep + 1}: load {load:.1f}, missed {row['missed']}/{row['steps']} ({row['missed_percent']:.1f} %), "
+              f"lateness p50 {row['lateness_us']['p50']:.0f} p99 {row['lateness_us']['p99']:.0f} max "
+              f"{row['lateness_us']['max']:.0f} us, cycle mean {row['cycle_us']['mean']:.0f} us, "
+              f"log step mean {row['log_us']['mean']:.1f} us, setup {row['realtime_setup']}")
+    if args.out:
+        Path(args.out).write_text(json.dumps({"machine": platform.platform(), "fifo": args.fifo,
+                                              "old_timing": args.old_timing, "runs": rows}, indent=2))
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--config", default=str(ROOT / "examples" / "tracking_paper.toml"))
     ap.add_argument("--out", default=None, help="write the results as JSON here")
+    ap.add_argument("--fifo", type=int, default=0, help="SCHED_FIFO priority for the loop (0: none)")
+    ap.add_argument("--pty", action="store_true", help="measure the 200 Hz real-time loop on a pty instead")
+    ap.add_argument("--seconds", type=float, default=3.0, help="--pty: run length")
+    ap.add_argument("--repeat", type=int, default=1, help="--pty: runs")
+    ap.add_argument("--old-timing", action="store_true", help="without spin, mlockall and the log thread")
     args = ap.parse_args(argv)
+    if args.pty:
+        return pty_run(args)
     exe = Path(sys.executable).parent / "snake-controller"
     with tempfile.TemporaryDirectory() as tmp:
-        r = subprocess.run([str(exe), "--config", args.config, "--emulate", "--no-realtime", "--quiet", "--out", tmp],
+        keys = (f"realtime_priority = {args.fifo}\n" if args.fifo else "") + (OLD_TIMING if args.old_timing else "")
+        cfg = with_bus_keys(args.config, tmp, keys) if keys else args.config
+        r = subprocess.run([str(exe), "--config", cfg, "--emulate", "--no-realtime", "--quiet", "--out", tmp],
                            capture_output=True, text=True)
         if r.returncode != 0:
             print(r.stderr, file=sys.stderr)
@@ -114,7 +202,8 @@ def main(argv=None) -> int:
     compute_p50 = (ctl["p50"] + pose["p50"]) * 1e-6
     compute_p99 = (ctl["p99"] + pose["p99"]) * 1e-6
     np_cycle = numpy_cycle_seconds(Path(args.config))
-    print(f"cycles: {res['steps_done']}, faults logged: {res['faults']}")
+    print(f"cycles: {res['steps_done']}, faults logged: {res['faults']}, load average {os.getloadavg()[0]:.1f}, "
+          f"real-time set-up {res.get('realtime_setup')}")
     print(f"bytes per cycle, measured: {measured:.1f}  (protocol minimum {minimum}, ratio {measured / minimum:.3f})")
     for name, b in sizes.items():
         print(f"  {name:58s} {b:4d} B  {b * 10 / BAUD * 1e6:7.1f} us at 4 Mbps  ({b / minimum:.2f} x minimum)")

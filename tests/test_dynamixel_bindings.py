@@ -142,3 +142,19 @@ def test_indirect_mapping_lets_one_sync_write_reach_two_items(emu, bus):
     emu.advance(1.0)
     assert emu.state(2)["present_position"] == 2500
     assert bus.sync_read_bytes([1, 2], 224, 4) == {1: (40).to_bytes(4, "little"), 2: (2500).to_bytes(4, "little")}
+
+
+def test_emulated_servo_of_another_model():
+    with dxl.Emulator(ids=[1, 2, 3], baud=1_000_000, virtual_time=True, return_delay=0, models={2: 1020}) as emu:
+        bus = dxl.Bus(emu.port, baud=1_000_000)
+        assert [bus.ping(i)["model_number"] for i in (1, 2, 3)] == [1040, 1020, 1040]
+        assert bus.read(2, "Model Number") == 1020
+        assert emu.state(2)["model_number"] == 1020 and emu.state(2)["torque_enables"] == 0
+        bus.write(2, "Torque Enable", 1)
+        bus.write(2, "Torque Enable", 0)
+        bus.write(2, "Torque Enable", 1)
+        emu.advance(0.01)
+        assert emu.state(2)["torque_enables"] == 2 and emu.state(1)["torque_enables"] == 0
+        bus.close()
+    with pytest.raises(ValueError, match="no emulated servo has this ID"):
+        dxl.Emulator(ids=[1], models={5: 1020})

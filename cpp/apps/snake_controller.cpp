@@ -5,7 +5,11 @@
 // Writes DIR/log.csv (the columns of `snakecpp simulate`, flushed every cycle), DIR/faults.csv (every bus fault)
 // and DIR/controller.json (cause, timing, bus counters; with --emulate also the emulated servos' final state).
 // The exit status names why it stopped (docs/firmware.md, "Exit codes").
+#include <sched.h>
 #include <signal.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -13,6 +17,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -31,6 +36,7 @@
 #include "snakecpp/firmware/loop_clock.hpp"
 #include "snakecpp/firmware/simulated_pose.hpp"
 #include "snakecpp/firmware/stop_cause.hpp"
+#include "snakecpp/firmware/udp_pose.hpp"
 
 namespace {
 
@@ -51,10 +57,53 @@ const char* kUsage =
     "  --model ID=NUM    with --emulate: emulated servo ID reports model number NUM (repeatable)\n"
     "  --position ID=RAD with --emulate: emulated servo ID starts at servo angle RAD instead of the [initial]\n"
     "                    shape (repeatable)\n"
+    "  --no-homing       skip the homing move to the start shape ([bus] homing = false)\n"
     "  --quiet           no progress line\n"
     "Exit status: 0 finished, 2 usage/config, 3 start refused, 4 bus fault, 5 servo lost, 6 hardware error,\n"
     "7 missed deadlines, 8 stale pose, 9 joint limit, 10 bad command, 11 log error, 12 wrong servo model,\n"
     "13 homing failed, 14 pose source, 130 SIGINT, 143 SIGTERM.\n";
+
+/// What the real-time set-up achieved (controller.json "realtime_setup").
+struct RealtimeSetup {
+  int fifo_priority = 0;       ///< SCHED_FIFO priority in force (0: normal scheduling)
+  bool memory_locked = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE) succeeded
+  bool timer_slack_set = false;///< PR_SET_TIMERSLACK 1 ns succeeded
+};
+
+/// Prepares the process for the real-time loop: 1 ns timer slack (the kernel otherwise delays a normal thread's
+/// wake-ups by up to 50 us), every page locked in RAM and 512 KiB of stack touched (no page fault in the loop),
+/// and SCHED_FIFO at `priority` (> 0) if allowed. Refusals are warnings: the loop still runs.
+RealtimeSetup prepare_realtime(int priority, bool lock_memory) {
+  RealtimeSetup r;
+  r.timer_slack_set = ::prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) == 0;
+  if (lock_memory) {
+    // MCL_FUTURE only without a locked-memory limit: under a limit, later thread stacks would fail to map.
+    rlimit lim{};
+    const bool unlimited = ::getrlimit(RLIMIT_MEMLOCK, &lim) == 0 && lim.rlim_cur == RLIM_INFINITY;
+    r.memory_locked = ::mlockall(unlimited ? (MCL_CURRENT | MCL_FUTURE) : MCL_CURRENT) == 0;
+    if (!r.memory_locked)
+      std::cerr << "snake-controller: warning: mlockall failed (" << std::strerror(errno)
+                << "); page faults may delay cycles ([bus] lock_memory = false silences this)\n";
+    volatile char stack[512 * 1024];
+    for (std::size_t i = 0; i < sizeof stack; i += 4096) stack[i] = 0;
+  }
+  if (priority > 0) {
+    sched_param p{};
+    p.sched_priority = priority;
+    if (::sched_setscheduler(0, SCHED_FIFO, &p) == 0) r.fifo_priority = priority;
+    else
+      std::cerr << "snake-controller: warning: SCHED_FIFO priority " << priority << " refused (" << std::strerror(errno)
+                << "); running with normal scheduling (run as a user with CAP_SYS_NICE, or under chrt)\n";
+  } else {
+    const int pol = ::sched_getscheduler(0);
+    if (pol == SCHED_FIFO || pol == SCHED_RR) {
+      sched_param p{};
+      ::sched_getparam(0, &p);
+      r.fifo_priority = p.sched_priority;  // inherited, e.g. from chrt
+    }
+  }
+  return r;
+}
 
 [[noreturn]] void usage_error(const std::string& msg) {
   std::cerr << "snake-controller: error: " << msg << "\n" << kUsage;
@@ -84,7 +133,9 @@ void write_ids(std::FILE* f, const std::vector<int>& v) {
 }
 
 void write_result(const std::string& path, const snakecpp::firmware::LoopResult& r, const std::string& config,
-                  const std::string& port, int baud, bool emulate, const snakecpp::dynamixel::Emulator* emu) {
+                  const std::string& port, int baud, bool emulate, const snakecpp::dynamixel::Emulator* emu,
+                  const std::string& source_name, const snakecpp::firmware::UdpPoseStats* udp,
+                  const RealtimeSetup& rt) {
   using namespace snakecpp::firmware;
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) {
@@ -104,6 +155,9 @@ void write_result(const std::string& path, const snakecpp::firmware::LoopResult&
   write_timing(f, "pose", r.pose);
   write_timing(f, "compute", r.compute);
   write_timing(f, "bus", r.bus);
+  write_timing(f, "log", r.log);
+  std::fprintf(f, "  \"realtime_setup\": {\"fifo_priority\": %d, \"memory_locked\": %s, \"timer_slack_set\": %s},\n",
+               rt.fifo_priority, rt.memory_locked ? "true" : "false", rt.timer_slack_set ? "true" : "false");
   std::fprintf(f, "  \"bytes_written_per_cycle\": %.3f,\n  \"bytes_read_per_cycle\": %.3f,\n",
                r.bytes_written_per_cycle, r.bytes_read_per_cycle);
   const auto& s = r.bus_stats;
@@ -117,7 +171,20 @@ void write_result(const std::string& path, const snakecpp::firmware::LoopResult&
   write_ids(f, r.safe_stop.confirmed);
   std::fprintf(f, ", \"unconfirmed\": ");
   write_ids(f, r.safe_stop.unconfirmed);
-  std::fprintf(f, "},\n  \"wall_time\": %.4f", r.wall_time);
+  std::fprintf(f, "},\n");
+  std::fprintf(f,
+               "  \"homing\": {\"enabled\": %s, \"done\": %s, \"steps\": %d, \"duration\": %.4f, \"start_error\": %.6f, "
+               "\"final_error\": %.6f, \"timeout\": %.3f},\n",
+               r.homing.enabled ? "true" : "false", r.homing.done ? "true" : "false", r.homing.steps, r.homing.duration,
+               r.homing.start_error, r.homing.final_error, r.homing.timeout);
+  std::fprintf(f, "  \"pose_source\": {\"name\": \"%s\"", json_escape(source_name).c_str());
+  if (udp)
+    std::fprintf(f,
+                 ", \"received\": %zu, \"accepted\": %zu, \"malformed\": %zu, \"out_of_order\": %zu, "
+                 "\"last_frame\": %u",
+                 udp->received, udp->accepted, udp->malformed, udp->out_of_order, udp->last_frame);
+  std::fprintf(f, "},\n");
+  std::fprintf(f, "  \"wall_time\": %.4f", r.wall_time);
   if (emu) {
     std::fprintf(f, ",\n  \"emulator\": {\"time\": %.4f, \"servos\": [\n", emu->time());
     const auto states = emu->states();
@@ -148,7 +215,7 @@ int main(int argc, char** argv) {
   using namespace snakecpp::firmware;
   std::string config_path, out_dir, port;
   int baud = 0;
-  bool emulate = false, no_realtime = false, quiet = false;
+  bool emulate = false, no_realtime = false, quiet = false, no_homing = false;
   dynamixel::FaultConfig faults;
   bool have_faults = false;
   std::vector<std::pair<int, int>> models;         // --model
@@ -174,6 +241,7 @@ int main(int argc, char** argv) {
     } else if (a == "--emulate") emulate = true;
     else if (a == "--no-realtime") no_realtime = true;
     else if (a == "--quiet") quiet = true;
+    else if (a == "--no-homing") no_homing = true;
     else if (a == "--fault") {
       const std::string v = value();
       try {
@@ -228,8 +296,12 @@ int main(int argc, char** argv) {
     return exit_code(StopCause::kUsage);
   }
   if (baud) bus_cfg.baud = baud;
+  if (no_homing) bus_cfg.homing = false;
   if (!port.empty()) bus_cfg.port = port;
   if (emulate) bus_cfg.latency_allowance = bus_cfg.emulator_latency_allowance;
+  if (mocap.source == "udp" && no_realtime)
+    usage_error("[mocap] source = \"udp\" needs real time: --no-realtime runs on the emulator's virtual clock, a "
+                "pose stream on the wall clock");
   try {
     std::filesystem::create_directories(out_dir);
   } catch (const std::exception& e) {
@@ -244,10 +316,16 @@ int main(int argc, char** argv) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 
+  RealtimeSetup rt;
+  // Before any thread is created (they inherit the scheduling policy). In virtual time only when a priority is
+  // asked for (bench/bench_loop.py --fifo: compute timings without preemption).
+  if (!no_realtime || bus_cfg.realtime_priority > 0) rt = prepare_realtime(bus_cfg.realtime_priority, bus_cfg.lock_memory);
   const JointMap map(cfg.robot.n, bus_cfg);
   std::unique_ptr<dynamixel::Emulator> emu;
   std::string device = bus_cfg.port;
   LoopResult res;
+  std::string source_name = mocap.source;
+  UdpPoseStats udp_stats;
   try {
     if (emulate) {
       dynamixel::EmulatorOptions eo;
@@ -289,16 +367,31 @@ int main(int argc, char** argv) {
                   << " ms; set it to 1 ms for a fast loop (docs/firmware.md, \"USB latency timer\")\n";
     }
     JointBus joints(bus, map, bus_cfg);
-    SimulatedPoseSource source(cfg, mocap);
+    std::unique_ptr<HeadPoseSource> source;
+    UdpPoseSource* udp = nullptr;
+    if (mocap.source == "udp") {
+      try {
+        auto u = std::make_unique<UdpPoseSource>(mocap);
+        udp = u.get();
+        source = std::move(u);
+      } catch (const std::runtime_error& e) {
+        std::cerr << "snake-controller: error: " << e.what() << "\n";
+        return exit_code(StopCause::kPoseSource);
+      }
+    } else {
+      source = std::make_unique<SimulatedPoseSource>(cfg, mocap);
+    }
+    source_name = source->name();
     std::unique_ptr<LoopClock> clock;
     if (emulate && no_realtime) clock = std::make_unique<VirtualClock>(cfg.control.dt, *emu);
-    else clock = std::make_unique<RealTimeClock>(cfg.control.dt);
+    else clock = std::make_unique<RealTimeClock>(cfg.control.dt, bus_cfg.spin);
     const bool progress = !quiet && ::isatty(STDERR_FILENO);
     std::cerr << "snake-controller: " << cfg.steps() << " steps at " << 1.0 / cfg.control.dt << " Hz on " << device
               << " (" << bus_cfg.baud << " bit/s, " << (emulate ? (no_realtime ? "emulated, virtual time" : "emulated, real time") : "real bus")
               << "), " << map.joints() << " servos\n";
-    FirmwareLoop fw(cfg, bus_cfg, mocap, joints, source, *clock, out_dir, progress);
+    FirmwareLoop fw(cfg, bus_cfg, mocap, joints, *source, *clock, out_dir, progress);
     res = fw.run(&g_signal);
+    if (udp) udp_stats = udp->stats();
     if (emu) {
       // Let the watchdog time pass so that a servo the safe stop could not reach is seen stopped by it.
       const double wait = bus_cfg.watchdog + 0.05;
@@ -309,7 +402,8 @@ int main(int argc, char** argv) {
     res.cause = StopCause::kInternal;
     res.message = std::string("internal error: ") + e.what();
   }
-  write_result(out_dir + "/controller.json", res, config_path, device, bus_cfg.baud, emulate, emu.get());
+  write_result(out_dir + "/controller.json", res, config_path, device, bus_cfg.baud, emulate, emu.get(), source_name,
+               mocap.source == "udp" ? &udp_stats : nullptr, rt);
   if (emu) emu->stop();
   std::cerr << "snake-controller: " << (res.cause == StopCause::kFinished ? "finished" : "stopped") << " ("
             << stop_cause_name(res.cause) << ", exit " << exit_code(res.cause) << "): " << res.message << "; "

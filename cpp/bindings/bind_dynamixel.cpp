@@ -103,6 +103,8 @@ py::dict state_dict(const dxl::ServoState& s) {
   d["present_velocity"] = s.present_velocity;
   d["goal_velocity"] = s.goal_velocity;
   d["goal_position"] = s.goal_position;
+  d["model_number"] = s.model_number;
+  d["torque_enables"] = s.torque_enables;
   return d;
 }
 
@@ -363,7 +365,8 @@ void bind_dynamixel(py::module_& parent) {
   py::class_<dxl::Emulator, std::shared_ptr<dxl::Emulator>>(m, "Emulator",
       "Emulated XH430-V350-R chain on a pseudo-terminal, served by a thread (see docs/dynamixel.md).")
       .def(py::init([](const std::vector<int>& ids, int baud, bool virtual_time, bool pace, int return_delay,
-                       double max_acceleration, const std::vector<std::string>& faults, std::uint64_t seed) {
+                       double max_acceleration, const std::vector<std::string>& faults, std::uint64_t seed,
+                       const std::map<int, int>& models) {
              dxl::EmulatorOptions o;
              o.ids = ids;
              o.baud = baud;
@@ -372,11 +375,13 @@ void bind_dynamixel(py::module_& parent) {
              o.return_delay = return_delay;
              o.max_acceleration_rad_s2 = max_acceleration;
              o.faults = fault_config(faults, seed);
+             o.models.assign(models.begin(), models.end());
              return std::make_shared<dxl::Emulator>(o); }),
            py::arg("ids"), py::arg("baud") = 57600, py::arg("virtual_time") = false, py::arg("pace") = true,
            py::arg("return_delay") = -1, py::arg("max_acceleration") = 0.0, py::arg("faults") = std::vector<std::string>{},
-           py::arg("seed") = 1,
-           "faults: specs like 'drop=0.1', 'late=0.05:0.03', 'vanish=5@2.0', 'overload=3@1.5'.")
+           py::arg("seed") = 1, py::arg("models") = std::map<int, int>{},
+           "faults: specs like 'drop=0.1', 'late=0.05:0.03', 'vanish=5@2.0', 'overload=3@1.5'; "
+           "models: {id: model number} for servos that report another model than 1040.")
       .def_property_readonly("port", &dxl::Emulator::port_path, "Device path of the pty.")
       .def_property_readonly("time", &dxl::Emulator::time)
       .def_property_readonly("virtual_time", &dxl::Emulator::virtual_time)

@@ -1,6 +1,6 @@
 """Type stub of snakecpp.dynamixel (re-export of snakecpp._core.dynamixel)."""
 from types import TracebackType
-from typing import Iterable, Sequence, TypedDict
+from typing import Iterable, Mapping, Sequence, TypedDict
 
 BROADCAST_ID: int
 MODEL_NUMBER: int
@@ -50,6 +50,8 @@ class ServoState(TypedDict):
     present_velocity: int
     goal_velocity: int
     goal_position: int
+    model_number: int      # the model number it reports (1040 unless Emulator(models=...))
+    torque_enables: int    # how often its torque went from 0 to 1
 
 def crc16(data: bytes) -> int: ...
 def ping_packet(id: int) -> bytes: ...
@@ -129,7 +131,8 @@ class SyncWriteGroup:
 class Emulator:
     def __init__(self, ids: Iterable[int], baud: int = 57600, virtual_time: bool = False, pace: bool = True,
                  return_delay: int = -1, max_acceleration: float = 0.0, faults: Sequence[str] = ...,
-                 seed: int = 1) -> None: ...
+                 seed: int = 1, models: Mapping[int, int] = ...) -> None:
+        """models: {id: model number} for servos that report another model than 1040 (XH430-V350-R)."""
     @property
     def port(self) -> str: ...
     @property

@@ -1,0 +1,138 @@
+"""snake-controller's start: the model-number check (a servo of another model on the bus) and the homing move to
+the start shape, in process (--emulate) and against the standalone emulator's pseudo-terminal."""
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from test_snake_controller import (EXIT, StandaloneEmulator, binary, initial_positions, paper_config, read_rows,
+                                   run_controller)
+
+A = math.pi / 6
+PHI0 = [A, -A, -A, 0, 0, A, A, 0, 0]   # the paper's [initial] phi (examples/tracking_paper.toml)
+
+
+def straight() -> list[str]:
+    """--position arguments that put every yaw servo at 0 (the robot straight, not in its start shape)."""
+    return [arg for i in range(9) for arg in ("--position", f"{2 * i + 1}=0")]
+
+
+# ---- another servo model -------------------------------------------------------------------------------------
+
+def test_wrong_model_refuses_to_start_without_torque(tmp_path):
+    cfg = paper_config(tmp_path, duration=1.0)
+    out = tmp_path / "o"
+    r = run_controller("--config", str(cfg), "--emulate", "--no-realtime", "--model", "6=1020", "--out", str(out))
+    assert r.returncode == EXIT.get("wrong_model", 12) == 12, r.stderr
+    for words in ("servo 6", "joint 6", "model number 1020", "expected 1040", "XH430-V350-R", "wrong_model"):
+        assert words in r.stderr, r.stderr
+    res = json.loads((out / "controller.json").read_text())
+    assert res["cause"] == "wrong_model" and res["exit_code"] == 12 and res["steps_done"] == 0
+    servos = res["emulator"]["servos"]
+    assert [s["model_number"] for s in servos] == [1020 if s["id"] == 6 else 1040 for s in servos]
+    assert all(s["torque_enables"] == 0 and not s["torque"] for s in servos), servos
+    header, rows = read_rows(out / "log.csv")
+    assert rows == []
+
+
+def test_wrong_model_on_the_pty_is_refused_before_any_write(tmp_path):
+    """The standalone emulator reports model 1020 for servo 9 (joint 9, phi_4); the controller talks to it over
+    the pty like to a U2D2 and must not switch any torque on (the emulator counts the enables)."""
+    cfg = paper_config(tmp_path, duration=1.0, extra="[bus]\nlatency_allowance = 0.02\n")
+    emu = StandaloneEmulator("--ids", "1-17", "--baud", "4000000", "--return-delay", "0", "--model", "9=1020",
+                             *initial_positions())
+    try:
+        r = run_controller("--config", str(cfg), "--port", emu.path, "--baud", "4000000", "--quiet", "--out",
+                           str(tmp_path / "o"), timeout=60)
+    finally:
+        counters = emu.close()
+    assert r.returncode == 12, r.stderr
+    assert "servo 9" in r.stderr and "model number 1020" in r.stderr and "expected 1040" in r.stderr, r.stderr
+    assert "torque enabled 0 times" in counters, counters
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--model", "6"], ["--model 6", "ID=NUM"]),
+    (["--model", "6=70000"], ["--model 6=70000", "0..65535"]),
+    (["--model", "99=1020"], ["99", "no emulated servo"]),
+    (["--position", "1=x"], ["--position 1=x", "ID=RAD"]),
+])
+def test_bad_emulator_options_name_the_flag(tmp_path, args, words):
+    cfg = paper_config(tmp_path, duration=1.0)
+    r = run_controller("--config", str(cfg), "--emulate", "--no-realtime", *args, "--out", str(tmp_path / "o"))
+    assert r.returncode == EXIT["usage"], r.stderr
+    for w in words:
+        assert w in r.stderr, r.stderr
+
+
+def test_model_needs_emulate(tmp_path):
+    r = run_controller("--config", "C", "--out", str(tmp_path / "o"), "--model", "6=1020")
+    assert r.returncode == EXIT["usage"] and "--model needs --emulate" in r.stderr
+
+
+# ---- homing ----------------------------------------------------------------------------------------------------
+
+def check_homed_run(out, speed: float, tolerance: float) -> dict:
+    res = json.loads((out / "controller.json").read_text())
+    h = res["homing"]
+    assert h["enabled"] and h["done"], h
+    assert h["start_error"] == pytest.approx(A, abs=2e-3)    # every yaw joint started at 0
+    assert h["final_error"] <= tolerance
+    assert h["duration"] >= A / speed                         # never faster than homing_speed
+    header, rows = read_rows(out / "log.csv")
+    assert len(rows) == res["steps_done"] > 0
+    first = dict(zip(header, rows[0]))
+    assert float(first["t"]) == 0.0                           # the experiment's clock starts after the move
+    for i, p in enumerate(PHI0):
+        assert float(first[f"phi_{i}"]) == pytest.approx(p, abs=tolerance), (i, first[f"phi_{i}"])
+    return res
+
+
+def test_homing_moves_from_straight_to_the_start_shape(tmp_path):
+    cfg = paper_config(tmp_path, duration=2.0, extra="[bus]\nhoming_speed = 0.4\nhoming_tolerance = 0.01\n")
+    out = tmp_path / "o"
+    r = run_controller("--config", str(cfg), "--emulate", "--no-realtime", *straight(), "--out", str(out))
+    assert r.returncode == EXIT["finished"], r.stderr
+    res = check_homed_run(out, 0.4, 0.01)
+    assert res["steps_done"] == 40
+
+
+def test_no_homing_refuses_a_robot_out_of_shape(tmp_path):
+    cfg = paper_config(tmp_path, duration=1.0)
+    out = tmp_path / "o"
+    r = run_controller("--config", str(cfg), "--emulate", "--no-realtime", *straight(), "--no-homing", "--out",
+                       str(out))
+    assert r.returncode == EXIT["start_refused"], r.stderr
+    assert "start_tolerance" in r.stderr
+    res = json.loads((out / "controller.json").read_text())
+    assert not res["homing"]["enabled"] and res["steps_done"] == 0
+
+
+def test_homing_that_times_out_stops_safely(tmp_path):
+    cfg = paper_config(tmp_path, duration=1.0, extra="[bus]\nhoming_speed = 0.1\nhoming_timeout = 1.0\n")
+    out = tmp_path / "o"
+    r = run_controller("--config", str(cfg), "--emulate", "--no-realtime", *straight(), "--out", str(out))
+    assert r.returncode == 13, r.stderr
+    assert "homing failed" in r.stderr and "homing_tolerance" in r.stderr and "joint " in r.stderr
+    res = json.loads((out / "controller.json").read_text())
+    assert res["cause"] == "homing_failed" and res["steps_done"] == 0
+    for s in res["emulator"]["servos"]:
+        assert not s["torque"] and s["velocity_rad_s"] == 0.0, s
+
+
+def test_homing_in_real_time_on_the_pty(tmp_path):
+    """Real time against the standalone emulator: the servos start straight, the controller homes them over the
+    wire, then runs 1 s of the experiment from phi(0)."""
+    cfg = paper_config(tmp_path, duration=1.0,
+                       extra="[bus]\nlatency_allowance = 0.02\nhoming_speed = 0.5\nmax_missed = 20\n")
+    emu = StandaloneEmulator("--ids", "1-17", "--baud", "4000000", "--return-delay", "0")  # every servo at 0
+    try:
+        out = tmp_path / "o"
+        r = run_controller("--config", str(cfg), "--port", emu.path, "--baud", "4000000", "--quiet", "--out",
+                           str(out), timeout=60)
+        assert r.returncode == EXIT["finished"], r.stderr
+        check_homed_run(out, 0.5, 0.02)
+    finally:
+        emu.close()
