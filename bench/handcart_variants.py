@@ -53,8 +53,8 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     print(f"duration {args.duration} s; runs in {out}")
     print("| variant | max / rms position error | max angle error | rms yaw error h / t | relative pose change "
-          "(physics) max / p95 | max cart yaw | stops | wall |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+          "(physics) max / p95 | max cart yaw | stops | wall | handle held after the grip |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for i, (name, changes) in enumerate(VARIANTS.items()):
         if args.only and not any(o in name for o in args.only):
             continue
@@ -73,7 +73,8 @@ def main() -> None:
                   f"| {1e3 * yaw[0]:.1f} / {1e3 * yaw[1]:.1f} mrad | "
                   f"{1e3 * s['max_relative_pose_deviation_true_after_grip']:.1f} / "
                   f"{1e3 * s['p95_relative_pose_deviation_true_after_grip']:.1f} mm | "
-                  f"{1e3 * s['max_cart_yaw_deviation']:.0f} mrad | {s['steps_stopped']} | {s['wall_time']:.0f} s |",
+                  f"{1e3 * s['max_cart_yaw_deviation']:.0f} mrad | {s['steps_stopped']} | {s['wall_time']:.0f} s | "
+                  f"{100 * s['held_fraction_after_grip']:.1f} % (first out: {s['first_step_not_held_after_grip']}) |",
                   flush=True)
 
 
