@@ -1,7 +1,7 @@
 """Kinematic vs MuJoCo, side by side: the report of issue 5 (tables in markdown + json, comparison plots).
 
     python bench/mujoco_report.py examples/tracking.toml examples/tracking_paper.toml examples/caging.toml \\
-        --out runs/mujoco_report --figures docs/figures
+        --out runs/mj_report --figures docs/figures
     python bench/mujoco_report.py examples/caging.toml --set support_margin=0.01 --set lift_hold=0.1 --tag fixes
     python bench/mujoco_report.py examples/tracking.toml --reuse          # tables/plots again from the logs
 
@@ -362,7 +362,7 @@ def run_config(config: Path, out: Path, sets: dict, tag: str, reuse: bool, frame
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("configs", nargs="+", type=Path)
-    ap.add_argument("--out", type=Path, default=Path("runs/mujoco_report"))
+    ap.add_argument("--out", type=Path, default=Path("runs/mj_report"))
     ap.add_argument("--figures", type=Path, default=None, help="also write mujoco_* plots and tables here")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="[engine] key for MuJoCo")
     ap.add_argument("--tag", default="", help="suffix of the run names and figure files")

@@ -93,3 +93,20 @@ def test_section_vi_a_caging_transport_on_mujoco(tmp_path):
     assert mj["max_position_error_after_settle"] < 0.05
     assert kin["max_position_error_after_settle"] < 0.03
     assert mj["max_abs_phi"] < kin["joint_limit"]
+
+
+def test_support_margin_filter_keeps_the_body_on_its_wheels(tmp_path):
+    # Section VI-A with [engine] support_margin = 0.01 along the predicted hold: measured (docs/mujoco.md, seeds
+    # 0-2) the mode in force kept 52-61 mm of margin and every lifted pair was above 2 mm in 99-100 % of the steps;
+    # without the filter the margin fell to -46 mm and a lifted pair touched down in 15-19 % of the steps.
+    config = tmp_path / "caging_margin.toml"
+    config.write_text(f'include = ["{EXAMPLES / "caging.toml"}"]\n\n[engine]\nsupport_margin = 0.01\n'
+                      "support_margin_predict = true\n")
+    mj = experiment.simulate(config, tmp_path / "mujoco", engine="mujoco", progress=False)
+    lm = read_log(tmp_path / "mujoco")
+    assert mj["steps"] == len(lm) == 1200
+    assert lm["support_margin"].min() > 0.0
+    lift = lm["lift_min"]
+    assert (lift[np.isfinite(lift)] > 2e-3).mean() > 0.95
+    assert lm["caged"].mean() > 0.99
+    assert np.all(lm["candidates_ok"] > 0)
