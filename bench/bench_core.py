@@ -4,15 +4,17 @@
 
 Times: one controller step (eq. 9 + 20), one mode selection over all candidates (eq. 17), one predictive selection
 (t_p = t_k + t_sigma), and the whole 120 s experiment. The C++ figures are measured inside C++
-(snakecpp._core.bench, no Python in the timed loop); the NumPy ones with time.perf_counter in this process.
-Reported: seconds per call for both and the ratio NumPy / C++. The ratio is the result; the absolute times are
-for the record of this machine.
+(snakecpp._core.bench, no Python in the timed loop); the NumPy ones in this process. Both sides use the CPU time of
+the calling thread (CLOCK_THREAD_CPUTIME_ID in C++, time.thread_time() here), so that other work on a shared
+machine does not enter the figures through the scheduler. Reported: thread CPU seconds per call for both and the
+ratio NumPy / C++. The ratio is the result; the absolute times are for the record of this machine.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import os
 import platform
 import sys
 import time
@@ -32,10 +34,10 @@ ROOT = Path(__file__).resolve().parents[1]
 def best_of(f, repeats: int, inner: int) -> float:
     best = math.inf
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         for _ in range(inner):
             f()
-        best = min(best, (time.perf_counter() - t0) / inner)
+        best = min(best, (time.thread_time() - t0) / inner)
     return best
 
 
@@ -109,6 +111,7 @@ def main(argv=None) -> int:
     step_us = rows[0]["cpp_s"] * 1e6
     result = {
         "machine": platform.platform(), "python": platform.python_version(), "numpy": np.__version__,
+        "clock": "thread CPU time", "load_average_1_5_15": list(os.getloadavg()),
         "config": args.config, "n": n, "candidates": len(modes), "cpp_vs_numpy_max_abs_u_difference": agreement,
         "rows": rows,
         "targets": {

@@ -1,6 +1,13 @@
 // Timing of the core measured inside C++ (no Python in the timed loop), for bench/bench_core.py, which times
 // the NumPy baseline in the same process and reports the ratios.
-#include <chrono>
+//
+// The clock is the CPU time of the calling thread (CLOCK_THREAD_CPUTIME_ID, POSIX), not the wall clock: on a
+// machine shared with other work a wall-clock figure measures the scheduler as much as the code (a 2-core machine
+// with four compilers running gave this thread a quarter of a core). bench_core.py times NumPy with
+// time.thread_time(), the same clock, so the ratio compares like with like.
+#include <time.h>
+
+#include <algorithm>
 
 #include "common.hpp"
 #include "snakecpp/config/config.hpp"
@@ -10,23 +17,29 @@
 namespace snakecpp::python {
 
 namespace {
-using Clock = std::chrono::steady_clock;
+// CPU time of this thread [s].
+double thread_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
-// Seconds per call of f, the best of `repeats` batches of `iterations` calls (the least disturbed batch).
+// Thread CPU seconds per call of f, the best of `repeats` batches of `iterations` calls (the least disturbed
+// batch: cache and frequency effects of other work still reach the thread's CPU time).
 template <typename F>
 double seconds_per_call(F&& f, int iterations, int repeats) {
   double best = 1e300;
   for (int r = 0; r < repeats; ++r) {
-    const auto t0 = Clock::now();
+    const double t0 = thread_seconds();
     for (int i = 0; i < iterations; ++i) f(i);
-    best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count() / iterations);
+    best = std::min(best, (thread_seconds() - t0) / iterations);
   }
   return best;
 }
 }  // namespace
 
 void bind_bench(py::module_& m) {
-  auto b = m.def_submodule("bench", "Timings measured in C++ (seconds per call, best of `repeats` batches).");
+  auto b = m.def_submodule("bench", "Timings measured in C++ (thread CPU seconds per call, best of `repeats` batches).");
   b.def(
       "controller_step",
       [](const config::Config& cfg, int iterations, int repeats) {

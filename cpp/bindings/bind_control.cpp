@@ -16,18 +16,6 @@ namespace snakecpp::python {
 
 namespace {
 
-std::vector<Grounded> to_modes(const py::handle& obj, int n) {
-  auto a = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(obj);
-  if (!a || a.ndim() != 2 || a.shape(1) != n)
-    throw std::invalid_argument("modes must be a bool array of shape (count, " + std::to_string(n) + ")");
-  if (a.shape(0) == 0) throw std::invalid_argument("modes: the candidate set is empty");
-  std::vector<Grounded> out(a.shape(0));
-  auto r = a.unchecked<2>();
-  for (py::ssize_t c = 0; c < a.shape(0); ++c)
-    for (int i = 0; i < n; ++i) out[c].set(i, r(c, i));
-  return out;
-}
-
 ControllerGains make_gains(py::handle Kp, double kv, py::handle ku, py::handle km, double c_phi, double u_lim,
                            const std::string& redundancy, bool scale_redundant, double joint_limit,
                            double limit_margin, double limit_gain) {
@@ -53,20 +41,6 @@ ControllerGains make_gains(py::handle Kp, double kv, py::handle ku, py::handle k
   g.u_lim = u_lim;
   g.validate();
   return g;
-}
-
-py::dict input_dict(const ControlInput& in) {
-  py::dict d;
-  d["u"] = Eigen::VectorXd(in.u);
-  d["u_raw"] = Eigen::VectorXd(in.u_raw);
-  d["stopped"] = in.stopped;
-  d["status"] = to_string(in.status);
-  d["error"] = Eigen::VectorXd(in.error);
-  d["V_u"] = in.V_u;
-  d["V_m"] = in.V_m;
-  d["s_min_A"] = in.s_min_A;
-  d["s_min_B"] = in.s_min_B;
-  return d;
 }
 
 #define SNAKECPP_GAIN_ARGS                                                                                        \

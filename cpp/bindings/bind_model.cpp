@@ -76,12 +76,7 @@ void bind_model(py::module_& m) {
   m.def(
       "candidate_modes",
       [](int n, int wheel, int n_g, int n_l, int n_c, bool head_link_in_run) {
-        const auto modes = candidate_modes(n, wheel, ModeRules{n_g, n_l, n_c, head_link_in_run});
-        py::array_t<bool> out({static_cast<py::ssize_t>(modes.size()), static_cast<py::ssize_t>(n)});
-        auto r = out.mutable_unchecked<2>();
-        for (size_t c = 0; c < modes.size(); ++c)
-          for (int i = 0; i < n; ++i) r(c, i) = modes[c].test(i);
-        return out;
+        return from_modes(candidate_modes(n, wheel, ModeRules{n_g, n_l, n_c, head_link_in_run}), n);
       },
       py::arg("n"), py::arg("wheel"), py::arg("n_g") = 4, py::arg("n_l") = 4, py::arg("n_c") = 2,
       py::arg("head_link_in_run") = false,

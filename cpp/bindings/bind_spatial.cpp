@@ -16,36 +16,6 @@ Vector6<double> v6(py::handle h, const char* name) { return to_vector<Vector6<do
 Vector12<double> v12(py::handle h, const char* name) { return to_vector<Vector12<double>>(h, name, 12); }
 JointVector<double> vj(py::handle h, const char* name, int n_j) { return to_vector<JointVector<double>>(h, name, n_j); }
 
-std::vector<Grounded> to_modes(py::handle obj, int n) {
-  auto a = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(obj);
-  if (!a || a.ndim() != 2 || a.shape(1) != n)
-    throw std::invalid_argument("modes must be a bool array of shape (count, " + std::to_string(n) + ")");
-  std::vector<Grounded> out(a.shape(0));
-  for (py::ssize_t c = 0; c < a.shape(0); ++c)
-    for (int i = 0; i < n; ++i) out[c].set(i, a.at(c, i));
-  return out;
-}
-
-py::array_t<bool> from_modes(const std::vector<Grounded>& modes, int n) {
-  py::array_t<bool> out({static_cast<py::ssize_t>(modes.size()), static_cast<py::ssize_t>(n)});
-  for (size_t c = 0; c < modes.size(); ++c)
-    for (int i = 0; i < n; ++i) out.mutable_at(c, i) = modes[c].test(i);
-  return out;
-}
-
-py::dict input_dict(const SpatialControlInput& in) {
-  py::dict d;
-  d["u"] = Eigen::VectorXd(in.u);
-  d["u_raw"] = Eigen::VectorXd(in.u_raw);
-  d["stopped"] = in.stopped;
-  d["status"] = std::string(to_string(in.status));
-  d["error"] = Eigen::VectorXd(in.error);
-  d["V_u"] = in.V_u;
-  d["V_m"] = in.V_m;
-  d["s_min_A"] = in.s_min_A;
-  d["s_min_B"] = in.s_min_B;
-  return d;
-}
 }  // namespace
 
 void bind_spatial(py::module_& parent) {

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "snakecpp/types.hpp"
 
@@ -53,6 +54,45 @@ inline py::array_t<bool> from_grounded(const Grounded& g, int n) {
   py::array_t<bool> out(n);
   for (int i = 0; i < n; ++i) out.mutable_at(i) = g.test(i);
   return out;
+}
+
+/// A bool array of shape (count, n) (true = grounded) as mode candidates; an empty set is an error.
+inline std::vector<Grounded> to_modes(const py::handle& obj, int n) {
+  auto a = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(obj);
+  if (!a || a.ndim() != 2 || a.shape(1) != n)
+    throw std::invalid_argument("modes must be a bool array of shape (count, " + std::to_string(n) + ")");
+  if (a.shape(0) == 0) throw std::invalid_argument("modes: the candidate set is empty");
+  std::vector<Grounded> out(a.shape(0));
+  auto r = a.unchecked<2>();
+  for (py::ssize_t c = 0; c < a.shape(0); ++c)
+    for (int i = 0; i < n; ++i) out[c].set(i, r(c, i));
+  return out;
+}
+
+/// Mode candidates as a bool array of shape (count, n), true = grounded.
+inline py::array_t<bool> from_modes(const std::vector<Grounded>& modes, int n) {
+  py::array_t<bool> out({static_cast<py::ssize_t>(modes.size()), static_cast<py::ssize_t>(n)});
+  auto r = out.mutable_unchecked<2>();
+  for (size_t c = 0; c < modes.size(); ++c)
+    for (int i = 0; i < n; ++i) r(c, i) = modes[c].test(i);
+  return out;
+}
+
+/// A controller evaluation (planar ControlInput or spatial::SpatialControlInput, which share these fields) as
+/// the dict the Python surface returns.
+template <typename Input>
+py::dict input_dict(const Input& in) {
+  py::dict d;
+  d["u"] = Eigen::VectorXd(in.u);
+  d["u_raw"] = Eigen::VectorXd(in.u_raw);
+  d["stopped"] = in.stopped;
+  d["status"] = std::string(to_string(in.status));
+  d["error"] = Eigen::VectorXd(in.error);
+  d["V_u"] = in.V_u;
+  d["V_m"] = in.V_m;
+  d["s_min_A"] = in.s_min_A;
+  d["s_min_B"] = in.s_min_B;
+  return d;
 }
 
 }  // namespace snakecpp::python
