@@ -382,7 +382,8 @@ def main(argv=None) -> int:
     head = f"## Kinematic vs MuJoCo ({stamp}" + (f", [engine] {sets}" if sets else "") + ")\n"
     md.append(head)
     md.append(f"`python bench/mujoco_report.py {' '.join(str(c) for c in a.configs)}"
-              + "".join(f" --set {s}" for s in a.set) + (f" --tag {a.tag}" if a.tag else "") + "`\n")
+              + "".join(f" --set {s}" for s in a.set) + (f" --tag {a.tag}" if a.tag else "")
+              + (f" --frames {a.frames:g}" if a.frames > 0 else "") + "`\n")
     for config in a.configs:
         r = run_config(config, a.out, sets, a.tag, a.reuse, a.frames)
         lk, lm, planar, jl, wheel = r.pop("_logs")
