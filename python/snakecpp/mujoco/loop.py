@@ -37,6 +37,10 @@ _GAIN_KEYS = ("Kp", "kv", "ku", "km", "c_phi", "u_lim", "redundancy", "scale_red
               "limit_gain")
 #: [control] keys the bound PredictiveModeSelector does not take.
 _UNBOUND_KEYS = ("predict_centre_weight", "predict_error_weight")
+#: Every [control] key of config.hpp this loop knows (mirrors or refuses); a key added to the C++ loop later is
+#: refused rather than silently ignored.
+_KNOWN_KEYS = set(_GAIN_KEYS) | set(_UNBOUND_KEYS) | {"wheel", "dt", "t_sigma", "horizon", "predict_joint_weight",
+                                                     "predict_stop_weight", "duration"}
 
 
 @dataclass
@@ -80,6 +84,10 @@ class MarginLoop:
         from .. import _core
 
         control = tomllib.loads(cfg.section("control") or "")
+        unknown = sorted(set(control) - _KNOWN_KEYS)
+        if unknown:
+            raise ValueError(f"[engine] support_margin, lift_hold: [control] {', '.join(unknown)} is not mirrored by "
+                             "snakecpp/mujoco/loop.py; drop support_margin and lift_hold for this config")
         bad = [k for k in _UNBOUND_KEYS if control.get(k, 0.0) != 0.0]
         if bad:
             raise ValueError(f"[engine] support_margin, lift_hold: [control] {', '.join(bad)} is not available to the Python "
