@@ -104,3 +104,20 @@ def test_log_writer_flushes_every_row(tmp_path):
     with pytest.raises(ValueError, match="extra"):
         log.write(rec, [])
     log.close()
+
+
+def test_plot_understands_a_handcart_run(tmp_path, capsys):
+    # A short kinematic handcart run (the 3D log has e_0..e_11 and no cart): `plot` draws the handcart panels.
+    text = (EXAMPLES / "handcart.toml").read_text().replace("duration = 60.0", "duration = 6.0")
+    assert "duration = 6.0" in text
+    cfg = tmp_path / "handcart_short.toml"
+    cfg.write_text(text)
+    run_dir = tmp_path / "hc"
+    assert main(["simulate", str(cfg), "--out", str(run_dir), "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["plot", str(run_dir)]) == 0
+    printed = capsys.readouterr().out.split()
+    assert sorted(p.rsplit("/", 1)[-1] for p in printed) == ["handcart_errors.png", "handcart_joints.png",
+                                                             "handcart_paths.png"]
+    for p in printed:
+        assert (tmp_path / "hc" / p.rsplit("/", 1)[-1]).stat().st_size > 10_000

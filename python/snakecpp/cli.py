@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 
 def _positive_int(text: str) -> int:
@@ -20,6 +21,15 @@ def _positive_int(text: str) -> int:
     if v < 0:
         raise argparse.ArgumentTypeError(f"{v} must be >= 0")
     return v
+
+
+def _is_handcart_run(run_dir) -> bool:
+    """Whether DIR/log.csv is a 3D (handcart) log: twelve errors e_0..e_11 instead of the planar six."""
+    log = Path(run_dir) / "log.csv"
+    if not log.is_file():
+        return False  # plot_run names the missing file
+    with open(log) as f:
+        return "e_11" in f.readline().strip().split(",")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -71,9 +81,15 @@ def main(argv: list[str] | None = None) -> int:
                     "held_fraction_after_grip"]
             print(json.dumps({k: summary[k] for k in keys if k in summary}, indent=2))
         elif args.command == "plot":
-            from .plots import plot_run
+            if _is_handcart_run(args.run_dir):
+                from .mujoco.handcart import plot_handcart
 
-            for f in plot_run(args.run_dir):
+                files = plot_handcart(args.run_dir)
+            else:
+                from .plots import plot_run
+
+                files = plot_run(args.run_dir)
+            for f in files:
                 print(f)
         elif args.command == "compare":
             from .plots import plot_compare

@@ -1035,11 +1035,13 @@ def plot_handcart(run_dir, fig_dir=None, prefix: str = "handcart_", kinematic_di
     ax.plot(d["wd_6"], d["wd_7"], "k--", lw=1)
     ax.plot(d["x_h"], d["y_h"], color="C3", lw=1.2, label="head (mocap)")
     ax.plot(d["x_t"], d["y_t"], color="C0", lw=1.2, label="tail (mocap)")
-    ax.plot(d["x_obj"], d["y_obj"], color="C2", lw=1.5, label="cart")
+    has_cart = "x_obj" in d  # a kinematic run has no cart: its panels are left out
+    if has_cart:
+        ax.plot(d["x_obj"], d["y_obj"], color="C2", lw=1.5, label="cart")
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title("Handcart on MuJoCo: paths (top view)")
+    ax.set_title("Handcart on MuJoCo: paths (top view)" if has_cart else "Handcart, kinematic: paths (top view)")
     ax.legend(fontsize=7, loc="center left")
     ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -1082,11 +1084,15 @@ def plot_handcart(run_dir, fig_dir=None, prefix: str = "handcart_", kinematic_di
     axs[2].legend(fontsize=6, loc="upper left")
     c0 = np.argmax(g)
     travel_target = d["wd_0"] - d["wd_0"][c0]
-    axs[3].plot(t, 1e3 * (d["x_obj"] - d["x_obj"][c0] - travel_target), label="cart travel - target [mm]")
-    axs[3].plot(t, 1e3 * (d["y_obj"] - d["y_obj"][c0]), label="cart lateral [mm]")
-    axs[3].plot(t, 1e3 * _wrap(d["yaw_obj"] - d["yaw_obj"][c0]), label="cart yaw [mrad]")
+    if has_cart:
+        axs[3].plot(t, 1e3 * (d["x_obj"] - d["x_obj"][c0] - travel_target), label="cart travel - target [mm]")
+        axs[3].plot(t, 1e3 * (d["y_obj"] - d["y_obj"][c0]), label="cart lateral [mm]")
+        axs[3].plot(t, 1e3 * _wrap(d["yaw_obj"] - d["yaw_obj"][c0]), label="cart yaw [mrad]")
+        axs[3].legend(fontsize=6, loc="upper left")
+    else:
+        axs[3].text(0.5, 0.5, "no cart in a kinematic run (--engine mujoco has one)", ha="center", va="center",
+                    transform=axs[3].transAxes)
     axs[3].set_ylabel("cart")
-    axs[3].legend(fontsize=6, loc="upper left")
     axs[3].set_xlabel("t [s]")
     for a in axs:
         a.grid(alpha=0.3)
