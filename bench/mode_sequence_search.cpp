@@ -16,6 +16,8 @@
 // --ref FILE: a posture reference phi*(t) (rows "t phi_0 .. phi_{n-1}", bench/posture_reference.py);
 // --k-post K adds P K (phi*(t) - phi) to u (P the null-space projector of Bt, scaled into the headroom under
 // u_lim); --w-post W subtracts W |phi(t_p) - phi*(t_p)|^2 from the predictive J.
+// --k-choices K1,K2,..: with --beam, the posture gain is planned too: every child is a (mode, k_post) pair, so the
+// search runs over the null-space input as well as the mode sequence.
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -61,6 +63,7 @@ PostureReference read_reference(const std::string& path) {
 struct Options {
   int beam = 0;
   double cover = 1.2, w_over = 100, w_err = 0, k_post = 0, w_post = 0;
+  std::vector<double> k_choices;
   std::string ref;
   bool verbose = false;
 };
@@ -93,6 +96,10 @@ int main(int argc, char** argv) {
     else if (a == "--k-post") o.k_post = std::stod(next());
     else if (a == "--w-post") o.w_post = std::stod(next());
     else if (a == "--ref") o.ref = next();
+    else if (a == "--k-choices") {
+      std::stringstream ks(next());
+      for (std::string item; std::getline(ks, item, ',');) o.k_choices.push_back(std::stod(item));
+    }
     else if (a == "--verbose") o.verbose = true;
     else throw std::invalid_argument("unknown option " + a);
   }
@@ -109,19 +116,19 @@ int main(int argc, char** argv) {
   KinematicSimulator sim(model, cfg.sim.substeps), plan_sim(model, cfg.sim.substeps), pred_sim(model, 1);
 
   // eq. (9) as configured, plus the optional posture term in the null space.
-  auto control = [&](TwoPointController& c, double t, const RobotState& s, const Grounded& g) {
+  auto control = [&](TwoPointController& c, double t, const RobotState& s, const Grounded& g, double k_post) {
     Vector6<double> w_d, w_d_dot;
     target.at(t, w_d, w_d_dot);
     const ControlInput in = c.input(s.head, s.phi, g, w_d, w_d_dot);
     Out out{in.u, in.stopped || in.status == InputStatus::limited, in.V_m, in.error};
-    if (o.k_post > 0 && !ref.empty() && !in.stopped) {
+    if (k_post > 0 && !ref.empty() && !in.stopped) {
       MatrixA6<double> At;
       MatrixBn<double> Bt;
       model.two_point_matrices(s.head, s.phi, g, wheel, At, Bt);
       const Eigen::MatrixXd B = Bt;
       const Eigen::MatrixXd P = Eigen::MatrixXd::Identity(B.cols(), B.cols()) -
                                 B.transpose() * (B * B.transpose()).ldlt().solve(B);
-      const Eigen::VectorXd d = P * (o.k_post * (ref.at(t) - s.phi));
+      const Eigen::VectorXd d = P * (k_post * (ref.at(t) - s.phi));
       const Eigen::VectorXd u = out.u;
       const double r = 0.98 * u_lim, uu = u.squaredNorm(), ud = u.dot(d), dd = d.squaredNorm();
       double a = 1;  // largest a <= 1 with |u + a d| <= r
@@ -141,7 +148,7 @@ int main(int argc, char** argv) {
       double integral = 0, worst_phi = 0;
       int stops = 0;
       for (int j = 0; j < horizon; ++j) {
-        const Out u = control(plan_ctrl, t + j * dt, p, g);
+        const Out u = control(plan_ctrl, t + j * dt, p, g, o.k_post);
         integral += u.V_m * dt;
         stops += u.stopped;
         pred_sim.step(p, u.u, g, dt);
@@ -157,30 +164,35 @@ int main(int argc, char** argv) {
 
   const int per_mode = loop.steps_per_mode(), steps = cfg.steps();
   std::vector<int> plan;
+  std::vector<double> plan_k;
+  if (o.k_choices.empty()) o.k_choices.push_back(o.k_post);
   if (o.beam > 0) {
     struct Node {
       RobotState s;
       double cost;
       std::vector<int> seq;
+      std::vector<double> ks;
       double max_phi;
     };
-    std::vector<Node> beam{Node{loop.initial_state(), 0, {}, 0}};
+    std::vector<Node> beam{Node{loop.initial_state(), 0, {}, {}, 0}};
     for (int d = 0; d * per_mode < steps; ++d) {
       std::vector<Node> kids;
       for (const Node& node : beam)
-        for (size_t c = 0; c < modes.size(); ++c) {
-          Node kid{node.s, node.cost, node.seq, node.max_phi};
-          kid.seq.push_back(static_cast<int>(c));
-          for (int j = 0; j < per_mode && d * per_mode + j < steps; ++j) {
-            const Out u = control(plan_ctrl, (d * per_mode + j) * dt, kid.s, modes[c]);
-            kid.cost += 1000.0 * u.stopped - u.V_m * dt +
-                        o.w_err * std::max(u.error.head<2>().norm(), u.error.segment<2>(3).norm());
-            plan_sim.step(kid.s, u.u, modes[c], dt);
-            kid.cost += o.w_over * (kid.s.phi.cwiseAbs().array() - o.cover).max(0).square().sum() * dt;
-            kid.max_phi = std::max(kid.max_phi, kid.s.phi.cwiseAbs().maxCoeff());
+        for (size_t c = 0; c < modes.size(); ++c)
+          for (double kp : o.k_choices) {
+            Node kid{node.s, node.cost, node.seq, node.ks, node.max_phi};
+            kid.seq.push_back(static_cast<int>(c));
+            kid.ks.push_back(kp);
+            for (int j = 0; j < per_mode && d * per_mode + j < steps; ++j) {
+              const Out u = control(plan_ctrl, (d * per_mode + j) * dt, kid.s, modes[c], kp);
+              kid.cost += 1000.0 * u.stopped - u.V_m * dt +
+                          o.w_err * std::max(u.error.head<2>().norm(), u.error.segment<2>(3).norm());
+              plan_sim.step(kid.s, u.u, modes[c], dt);
+              kid.cost += o.w_over * (kid.s.phi.cwiseAbs().array() - o.cover).max(0).square().sum() * dt;
+              kid.max_phi = std::max(kid.max_phi, kid.s.phi.cwiseAbs().maxCoeff());
+            }
+            if (std::isfinite(kid.cost)) kids.push_back(std::move(kid));
           }
-          if (std::isfinite(kid.cost)) kids.push_back(std::move(kid));
-        }
       const size_t keep = std::min<size_t>(o.beam, kids.size());
       std::partial_sort(kids.begin(), kids.begin() + keep, kids.end(),
                         [](const Node& a, const Node& b) { return a.cost < b.cost; });
@@ -190,6 +202,7 @@ int main(int argc, char** argv) {
                    d, d * per_mode * dt, beam.front().cost, beam.front().max_phi, beam.back().cost);
     }
     plan = beam.front().seq;
+    plan_k = beam.front().ks;
   }
 
   RobotState s = loop.initial_state();
@@ -199,8 +212,9 @@ int main(int argc, char** argv) {
   for (int k = 0; k < steps; ++k) {
     const double t = k * dt;
     if (k % per_mode == 0) mode = plan.empty() ? predictive(t, s) : plan[k / per_mode];
+    const double k_post = plan.empty() ? o.k_post : plan_k[k / per_mode];
     used[mode] = 1;
-    const Out u = control(run_ctrl, t, s, modes[mode]);
+    const Out u = control(run_ctrl, t, s, modes[mode], k_post);
     stops += u.stopped;
     if (t > 5) {
       const double e = std::max(u.error.head<2>().norm(), u.error.segment<2>(3).norm());
