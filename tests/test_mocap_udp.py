@@ -79,17 +79,22 @@ def bad_datagrams() -> list[bytes]:
     ]
 
 
-def test_controller_uses_the_streamed_poses_and_counts_rejections(tmp_path):
-    port = free_port()
-    cfg = udp_config(tmp_path, port, duration=2.0)
-    stream = Stream(port, bad=bad_datagrams())
+def run_with_stream(cfg, out, stream):
+    """Runs snake-controller on `cfg` while `stream` sends datagrams; stops the stream whatever happens."""
     stream.start()
     try:
-        out = tmp_path / "o"
-        r = run(cfg, out)
+        return run(cfg, out)
     finally:
         stream.stop.set()
         stream.join()
+
+
+def test_controller_uses_the_streamed_poses_and_counts_rejections(tmp_path):
+    port = free_port()
+    cfg = udp_config(tmp_path, port, duration=2.0)
+    out = tmp_path / "o"
+    stream = Stream(port, bad=bad_datagrams())
+    r = run_with_stream(cfg, out, stream)
     assert r.returncode == EXIT["finished"], r.stderr
     res = json.loads((out / "controller.json").read_text())
     ps = res["pose_source"]
@@ -119,11 +124,8 @@ def test_controller_uses_the_streamed_poses_and_counts_rejections(tmp_path):
 def test_stream_that_stops_ends_in_the_stale_pose_stop(tmp_path):
     port = free_port()
     cfg = udp_config(tmp_path, port, duration=10.0)
-    stream = Stream(port, seconds=1.5)
-    stream.start()
     out = tmp_path / "o"
-    r = run(cfg, out)
-    stream.join()
+    r = run_with_stream(cfg, out, Stream(port, seconds=1.5))  # the stream ends by itself after 1.5 s
     assert r.returncode == EXIT["stale_pose"], r.stderr
     assert "udp source" in r.stderr and "stale_timeout = 0.200" in r.stderr, r.stderr
     res = json.loads((out / "controller.json").read_text())
@@ -148,14 +150,8 @@ def test_no_stream_refuses_to_start_without_torque(tmp_path):
 def test_too_many_rejected_datagrams_stop_the_loop(tmp_path):
     port = free_port()
     cfg = udp_config(tmp_path, port, duration=5.0, extra="max_rejected = 4")
-    stream = Stream(port, bad=[b"junk"] * 10)
-    stream.start()
-    try:
-        out = tmp_path / "o"
-        r = run(cfg, out)
-    finally:
-        stream.stop.set()
-        stream.join()
+    out = tmp_path / "o"
+    r = run_with_stream(cfg, out, Stream(port, bad=[b"junk"] * 10))
     assert r.returncode == 14, r.stderr
     assert "max_rejected = 4" in r.stderr, r.stderr
     res = json.loads((out / "controller.json").read_text())
