@@ -380,11 +380,18 @@ def test_runner_places_the_object_inside_the_body():
 
 
 # ------------------------------------------------------------------------------- support-margin filter loop
-def _kinematic_pair(config_name, steps, min_margin=None):
-    """MarginLoop next to the C++ ControlLoop on the kinematic simulator, each closing its own loop."""
+def _kinematic_pair(config_name, steps, min_margin=None, control_extra=""):
+    """MarginLoop next to the C++ ControlLoop on the kinematic simulator, each closing its own loop.
+    ``control_extra``: TOML lines added at the top of [control]."""
     from snakecpp.mujoco.loop import MarginLoop
 
-    cfg = snakecpp._core.load_config(os.path.join(EXAMPLES, config_name))
+    path = os.path.join(EXAMPLES, config_name)
+    with open(path) as f:
+        text = f.read()
+    if control_extra:
+        assert "[control]\n" in text, config_name
+        text = text.replace("[control]\n", "[control]\n" + control_extra)
+    cfg = snakecpp._core.parse_config(text, path)
     ref = snakecpp._core.ControlLoop(cfg)
     mine = MarginLoop(cfg, min_margin, RobotParams().wheel_track)
     sim = snakecpp._core.KinematicSimulator(ref.model, cfg.substeps)
@@ -401,11 +408,18 @@ def _kinematic_pair(config_name, steps, min_margin=None):
     return mine, out
 
 
-@pytest.mark.parametrize("config_name", ["tracking.toml", "tracking_paper.toml", "caging.toml"])
-def test_margin_loop_without_filter_is_the_cpp_loop(config_name):
+@pytest.mark.parametrize("config_name, control_extra", [
+    ("tracking.toml", ""), ("tracking_paper.toml", ""), ("caging.toml", ""),
+    ("tracking_limits.toml", ""),                              # the clamped QP
+    # the prediction's centring and error terms, at weights that change the very first selection (checked: with
+    # the weight dropped in the Python loop these two cases differ from step 0)
+    ("tracking.toml", "predict_centre_weight = 0.5\n"),
+    ("tracking.toml", "predict_error_weight = 1e5\n"),
+])
+def test_margin_loop_without_filter_is_the_cpp_loop(config_name, control_extra):
     # 3 mode selections (t_sigma = 2 s): same modes and inputs step for step, so the Python loop adds nothing but
     # the filter.
-    _, (ref, mine) = _kinematic_pair(config_name, 100)
+    _, (ref, mine) = _kinematic_pair(config_name, 100, control_extra=control_extra)
     for k, (a, b) in enumerate(zip(ref, mine)):
         assert a[0] == b[0], f"step {k}: mode {a[0]} vs {b[0]}"
         np.testing.assert_allclose(b[1], a[1], atol=1e-9, rtol=0, err_msg=f"step {k}")
@@ -440,16 +454,9 @@ def test_margin_filter_leaves_out_the_modes_that_cannot_stand():
     assert m[ok].min() >= m.max() - 0.005
 
 
-def test_margin_loop_refuses_keys_it_cannot_mirror():
+def test_margin_loop_refuses_a_margin_out_of_range():
     from snakecpp.mujoco.loop import MarginLoop
 
-    with open(os.path.join(EXAMPLES, "tracking.toml")) as f:
-        text = f.read()
-    if "predict_centre_weight" in text:
-        pytest.skip("tracking.toml sets predict_centre_weight itself")
-    cfg = snakecpp._core.parse_config(text.replace("[control]\n", "[control]\npredict_centre_weight = 0.5\n"), "x")
-    with pytest.raises(ValueError, match=r"predict_centre_weight"):
-        MarginLoop(cfg, 0.01, 0.026)
     with pytest.raises(ValueError, match=r"support_margin = 0.5 is out of range"):
         MarginLoop(snakecpp._core.load_config(os.path.join(EXAMPLES, "caging.toml")), 0.5, 0.026)
 

@@ -150,16 +150,18 @@ void bind_control(py::module_& m) {
   py::class_<PredictiveModeSelector>(m, "PredictiveModeSelector",
                                      "Mode selection of eqs. (18)-(19) over a horizon of `steps` control periods.")
       .def(py::init([](const PlanarModeld& model, int wheel, int steps, double dt, int substeps, double joint_weight,
-                       double stop_weight, py::handle Kp, double kv, py::handle ku, py::handle km, double c_phi,
-                       double u_lim, const std::string& redundancy, bool scale_redundant, double joint_limit,
-                       double limit_margin, double limit_gain) {
+                       double stop_weight, double centre_weight, double error_weight, py::handle Kp, double kv,
+                       py::handle ku, py::handle km, double c_phi, double u_lim, const std::string& redundancy,
+                       bool scale_redundant, double joint_limit, double limit_margin, double limit_gain) {
              return PredictiveModeSelector(model, wheel,
                                            make_gains(Kp, kv, ku, km, c_phi, u_lim, redundancy, scale_redundant,
                                                       joint_limit, limit_margin, limit_gain),
-                                           PredictionSettings{steps, dt, substeps, joint_weight, stop_weight});
+                                           PredictionSettings{steps, dt, substeps, joint_weight, stop_weight,
+                                                              centre_weight, error_weight});
            }),
            py::arg("model"), py::arg("wheel"), py::arg("steps") = 40, py::arg("dt") = 0.05, py::arg("substeps") = 1,
-           py::arg("joint_weight") = 0.0, py::arg("stop_weight") = 0.0, SNAKECPP_GAIN_ARGS)
+           py::arg("joint_weight") = 0.0, py::arg("stop_weight") = 0.0, py::arg("centre_weight") = 0.0,
+           py::arg("error_weight") = 0.0, SNAKECPP_GAIN_ARGS)
       .def(
           "select",
           [](PredictiveModeSelector& self, double t, py::handle head, py::handle phi, py::handle modes,

@@ -47,7 +47,8 @@ class Target:
 class PredictiveModeSelector:
     """Mode selection of eqs. (18)-(19) over a horizon of `steps` control periods."""
     def __init__(self, model: PlanarModel, wheel: int, steps: int = 40, dt: float = 0.05, substeps: int = 1,
-                 joint_weight: float = 0.0, stop_weight: float = 0.0, **gains) -> None: ...
+                 joint_weight: float = 0.0, stop_weight: float = 0.0, centre_weight: float = 0.0,
+                 error_weight: float = 0.0, **gains) -> None: ...
     def select(self, t: float, head: ArrayLike, phi: ArrayLike, modes: ArrayLike, target: Target,
                n: int) -> tuple[int, float]: ...
 

@@ -17,10 +17,10 @@ Tutorial
     rec = loop.step(head_measured, phi_measured)             # a StepRecord-like object (fields of log.csv)
     writer = CsvLog(path, cfg.n, extra_columns); writer.write(rec, extra_values)
 
-\\warning This loop re-creates ControlLoop in Python from the bindings; the bound ``PredictiveModeSelector`` has
-no ``predict_centre_weight`` / ``predict_error_weight``, so a config that sets them is refused (a binding change,
-see docs/mujoco.md). :meth:`MarginLoop.check_against` compares the first step with the C++ loop, so a gain or
-default that drifts apart fails loudly instead of silently running another controller.
+\\warning This loop re-creates ControlLoop in Python from the bindings (controller, predictive selector with every
+``predict_*`` weight, target); a [control] key it does not know is refused. :meth:`MarginLoop.check_against`
+compares the first step with the C++ loop, so a gain or default that drifts apart fails loudly instead of silently
+running another controller.
 """
 from __future__ import annotations
 
@@ -35,12 +35,10 @@ from .lifting import support_margin
 #: [control] keys that map 1:1 onto keyword arguments of the bound controller / selector (same defaults).
 _GAIN_KEYS = ("Kp", "kv", "ku", "km", "c_phi", "u_lim", "redundancy", "scale_redundant", "limit_margin",
               "limit_gain")
-#: [control] keys the bound PredictiveModeSelector does not take.
-_UNBOUND_KEYS = ("predict_centre_weight", "predict_error_weight")
 #: Every [control] key of config.hpp this loop knows (mirrors or refuses); a key added to the C++ loop later is
 #: refused rather than silently ignored.
-_KNOWN_KEYS = set(_GAIN_KEYS) | set(_UNBOUND_KEYS) | {"wheel", "dt", "t_sigma", "horizon", "predict_joint_weight",
-                                                     "predict_stop_weight", "duration"}
+_KNOWN_KEYS = set(_GAIN_KEYS) | {"wheel", "dt", "t_sigma", "horizon", "predict_joint_weight", "predict_stop_weight",
+                                  "predict_centre_weight", "predict_error_weight", "duration"}
 
 
 @dataclass
@@ -88,10 +86,6 @@ class MarginLoop:
         if unknown:
             raise ValueError(f"[engine] support_margin, lift_hold: [control] {', '.join(unknown)} is not mirrored by "
                              "snakecpp/mujoco/loop.py; drop support_margin and lift_hold for this config")
-        bad = [k for k in _UNBOUND_KEYS if control.get(k, 0.0) != 0.0]
-        if bad:
-            raise ValueError(f"[engine] support_margin, lift_hold: [control] {', '.join(bad)} is not available to the Python "
-                             "loop (the PredictiveModeSelector binding lacks it); set it to 0 or drop support_margin")
         if min_margin is not None and not (np.isfinite(min_margin) and -0.1 <= min_margin <= 0.1):
             raise ValueError(f"[engine] support_margin = {min_margin!r} is out of range: need -0.1 <= value <= 0.1 m")
         self.cfg = cfg
@@ -106,7 +100,9 @@ class MarginLoop:
         self.selector = _core.PredictiveModeSelector(
             self.model, cfg.wheel, steps=int(round(cfg.horizon / cfg.dt)), dt=cfg.dt, substeps=1,
             joint_weight=float(control.get("predict_joint_weight", 0.0)),
-            stop_weight=float(control.get("predict_stop_weight", 0.0)), **gains)
+            stop_weight=float(control.get("predict_stop_weight", 0.0)),
+            centre_weight=float(control.get("predict_centre_weight", 0.0)),
+            error_weight=float(control.get("predict_error_weight", 0.0)), **gains)
         self.steps_per_mode = max(1, int(round(cfg.t_sigma / cfg.dt)))
         self.min_margin = None if min_margin is None else float(min_margin)  #: None: no filter
         self.fallback_band = float(fallback_band)
