@@ -15,10 +15,13 @@ import time
 
 import pytest
 
+import snakecpp as sc
 from snakecpp import mocap_udp
 from test_snake_controller import EXIT, binary, paper_config, read_rows
 
-HEAD0 = (0.0, 0.0, math.pi)   # [initial] head of examples/tracking_paper.toml
+from conftest import EXAMPLES
+
+HEAD0 = tuple(sc.load_config(str(EXAMPLES / "tracking_paper.toml")).initial_head)   # where the robot starts
 
 
 def free_port() -> int:

@@ -1,4 +1,4 @@
-"""Section V with the paper's gains in ideal kinematics: what happens (README, 'Results')."""
+"""Section V in ideal kinematics (README, 'Results'): both readings of the paper's angles, three configurations."""
 import math
 
 import numpy as np
@@ -8,12 +8,55 @@ from snakecpp.logs import read_log
 
 from conftest import EXAMPLES
 
+# Issue 2's criteria: after the first 5 s position error <= 5 mm and orientation error <= 0.02 rad, |phi| <= pi/2
+# throughout, eq. (20) active in <= 1 % of the steps.
+def assert_meets_the_three_criteria(s: dict) -> None:
+    assert s["max_position_error_after_settle"] <= 0.005
+    assert s["max_orientation_error_after_settle"] <= 0.02
+    assert s["steps_over_joint_limit"] == 0 and s["max_abs_phi"] <= math.pi / 2
+    assert s["fraction_stopped"] <= 0.01
 
-def test_paper_gains_track_then_pass_the_joint_limit_and_stall(tmp_path):
+
+def ring_variant(tmp_path, control: str = "") -> str:
+    """examples/tracking_ring.toml (the heading reading of the paper's angles) with [control] keys overridden."""
+    path = tmp_path / "ring.toml"
+    path.write_text(f'include = ["{EXAMPLES / "tracking_ring.toml"}"]\n[control]\n{control}\n')
+    return path
+
+
+def test_paper_gains_meet_the_criteria_with_the_tailward_reading(tmp_path):
+    """examples/tracking_paper.toml: the paper's gains, t_p = t_k, the paper's pose and w_e read tail-ward."""
     s = simulate(EXAMPLES / "tracking_paper.toml", tmp_path, progress=False)
+    assert s["candidates"] == 80 and s["steps"] == 2400
+    assert_meets_the_three_criteria(s)  # measured 0.087 mm, 0.00033 rad, 1.11 rad, no stop
+    # What the paper reports for its run: every selected mode has n_sigma = 4 (and 14 distinct modes; we
+    # measure 14 too, which is not asserted: one tie broken differently would change it).
+    assert set(s["n_sigma_histogram"]) == {"4"}
+    assert 10 <= s["distinct_modes"] <= 20
+
+
+def test_default_meets_the_criteria_further_from_the_limit(tmp_path):
+    """examples/tracking.toml (predictive selection): the three criteria, and the joints further from pi/2."""
+    s = simulate(EXAMPLES / "tracking.toml", tmp_path / "default", progress=False)
+    p = simulate(EXAMPLES / "tracking_paper.toml", tmp_path / "paper", progress=False)
+    assert_meets_the_three_criteria(s)  # measured 0.030 mm, 0.00009 rad, 0.92 rad, no stop
+    assert s["max_abs_phi"] < p["max_abs_phi"] - 0.1  # 0.92 against 1.11 rad
+    assert s["steps_stopped"] == 0
+
+
+def test_hard_joint_limits_config_meets_the_criteria(tmp_path):
+    """examples/tracking_limits.toml: the clamped resolution holds |phi| <= pi/2 - 0.05 and still tracks."""
+    s = simulate(EXAMPLES / "tracking_limits.toml", tmp_path, progress=False)
+    assert_meets_the_three_criteria(s)
+    assert s["max_abs_phi"] <= math.pi / 2 - 0.05 + 1e-6
+
+
+def test_heading_reading_paper_gains_pass_the_limit_and_stall(tmp_path):
+    """The other reading (the ring target) with the paper's gains: tracks, winds past pi/2, then stalls for good."""
+    s = simulate(ring_variant(tmp_path, "horizon = 0.0\npredict_joint_weight = 0.0\npredict_stop_weight = 0.0"),
+                 tmp_path, progress=False)
     log = read_log(tmp_path)
     t, e = log["t"], log.errors
-    assert s["candidates"] == 80 and s["steps"] == 2400
     # Tracking for the first minute: a median error of tens of micrometres, below 1 mm in 90 % of the steps;
     # near-singular modes around t = 44-47 s give transients of up to about 13 mm ...
     early = (t > 5) & (t < 60)
@@ -32,23 +75,23 @@ def test_paper_gains_track_then_pass_the_joint_limit_and_stall(tmp_path):
     assert np.hypot(e[-1, 0], e[-1, 1]) > 0.05
 
 
-def test_default_predictive_selection_tracks_without_stalling(tmp_path):
-    """examples/tracking.toml: no stop and sub-millimetre tracking; the joints still pass pi/2 (README)."""
-    s = simulate(EXAMPLES / "tracking.toml", tmp_path, progress=False)
+def test_heading_reading_default_tracks_without_stalling_but_passes_the_limit(tmp_path):
+    """examples/tracking_ring.toml: no stop and sub-millimetre tracking; the joints pass pi/2 (measured 2.37 rad)."""
+    s = simulate(EXAMPLES / "tracking_ring.toml", tmp_path, progress=False)
     assert s["steps_stopped"] == 0
     assert s["max_position_error_after_settle"] < 0.005
     assert s["max_orientation_error_after_settle"] < 0.02
-    # The known gap: the joint-limit criterion is not met on this target (measured 2.37 rad).
     assert math.pi / 2 < s["max_abs_phi"] < 3.0
 
 
-def test_hard_joint_limits_hold_without_stalling(tmp_path):
-    """examples/tracking_limits.toml: |phi| within the limit and no stop; tracking degrades where it must."""
-    s = simulate(EXAMPLES / "tracking_limits.toml", tmp_path, progress=False)
+def test_heading_reading_hard_limits_hold_and_tracking_degrades(tmp_path):
+    """The ring target with the clamped resolution: |phi| within the limit, no stop, tracking out of tolerance."""
+    s = simulate(ring_variant(tmp_path, 'redundancy = "clamped"\nlimit_margin = 0.05\nlimit_gain = 5.0\n'
+                                        "predict_error_weight = 30.0"), tmp_path, progress=False)
     log = read_log(tmp_path)
     assert s["steps_over_joint_limit"] == 0 and s["max_abs_phi"] <= math.pi / 2 - 0.05 + 1e-6
     assert s["steps_stopped"] == 0
     e = log.errors[log["t"] >= 5][:, [0, 1, 3, 4]]
     assert np.sqrt(np.mean(e ** 2)) < 0.005          # RMS position error (measured 2.0 mm)
-    assert s["max_position_error_after_settle"] < 0.05  # peaks where the target needs a joint past the limit
+    assert 0.005 < s["max_position_error_after_settle"] < 0.05  # a joint past the limit is needed (24 mm)
     assert (log["status"] == "limited").mean() < 0.3
