@@ -14,7 +14,8 @@ joint angles drawn smooth within +-0.8 rad, and the final tail pose from the for
 is reachable as a pose (the path between is eq. (21)'s straight line and may still be hard).
 
 Prints one markdown table (max position error after 5 s / max |phi| / % stopped, and "ok" when all three
-criteria hold) and the count of random targets that meet all three, per configuration.
+criteria hold) and, per configuration, how many random targets meet all three and how many are tracked (the two
+tracking criteria, whatever |phi| does). About 1-2 minutes per configuration for 20 random targets.
 """
 from __future__ import annotations
 
@@ -97,15 +98,26 @@ def scenarios(base: Path, n_random: int, seed: int) -> list[tuple[str, dict]]:
         h = np.asarray(cfg.initial_head, float) * np.array([1, -1, -1])
         out.append(("Section V mirrored in y", {"initial": {"head": list(h), "phi": list(-phi0)},
                                                  "target": {"w_e": list(m)}}))
+    # The other reading of the paper's angles (examples/tracking_ring.toml): its numbers taken as our headings.
+    out.append(("Section V, heading reading (the ring target)",
+                {"initial": {"head": [0.0, 0.0, math.pi]},
+                 "target": {"type": "linear", "t_end": 120.0,
+                            "w_e": [-0.4, -0.4, math.pi / 2, -0.8, -0.4, -math.pi / 2]}}))
     rng = np.random.default_rng(seed)
     for i in range(n_random):
         out.append((f"random target {i}", {"target": random_target(rng, cfg, n)}))
     return out
 
 
-def verdict(s: dict) -> bool:
+def tracks(s: dict) -> bool:
+    """The two tracking criteria: errors after 5 s within tolerance, eq. (20) in <= 1 % of the steps."""
     return (s["max_position_error_after_settle"] <= POSITION_TOL and s["max_orientation_error_after_settle"] <= ANGLE_TOL
-            and s["steps_over_joint_limit"] == 0 and s["fraction_stopped"] <= STOP_TOL)
+            and s["fraction_stopped"] <= STOP_TOL)
+
+
+def verdict(s: dict) -> bool:
+    """All three criteria: tracks, and |phi| within the joint limit throughout."""
+    return tracks(s) and s["steps_over_joint_limit"] == 0
 
 
 def main() -> int:
@@ -117,10 +129,10 @@ def main() -> int:
     a = ap.parse_args()
     work = a.out or Path(tempfile.mkdtemp(prefix="snakecpp-robust-"))
     work.mkdir(parents=True, exist_ok=True)
-    table, passed = {}, {}
+    table, passed, tracked = {}, {}, {}
     for c in a.configs:
         scen = scenarios(c, a.random, a.seed)
-        passed[c.name] = 0
+        passed[c.name] = tracked[c.name] = 0
         for j, (label, over) in enumerate(scen):
             d = work / c.stem / f"s{j:02d}"
             d.mkdir(parents=True, exist_ok=True)
@@ -131,6 +143,7 @@ def main() -> int:
             table.setdefault(label, {})[c.name] = cell
             if label.startswith("random"):
                 passed[c.name] += ok
+                tracked[c.name] += tracks(s)
             print(f"{c.name:28s} {label:70s} {cell}", file=sys.stderr, flush=True)
     names = [c.name for c in a.configs]
     print("| scenario | " + " | ".join(f"`{n}`" for n in names) + " |")
@@ -141,6 +154,8 @@ def main() -> int:
     if a.random:
         print(f"| {a.random} random targets meeting all three (seed {a.seed}) | "
               + " | ".join(f"{passed[n]} of {a.random}" for n in names) + " |")
+        print(f"| {a.random} random targets tracked (errors and stops within the criteria, any phi) | "
+              + " | ".join(f"{tracked[n]} of {a.random}" for n in names) + " |")
     print(f"\nruns kept in {work}", file=sys.stderr)
     return 0
 

@@ -173,21 +173,28 @@ def test_emulated_paper_run_tracks_like_simulate(tmp_path):
     np.testing.assert_allclose(fw["t"], sim["t"])
     e_fw, e_sim = fw.errors, sim.errors
     pos = [0, 1, 3, 4]
-    # Until the mode selection at t = 40 s both runs select the same modes and the firmware tracks like the
-    # simulator within the servo model (velocity steps of 0.024 rad/s, encoder steps of 1.5 mrad). Measured
-    # (docs/firmware.md): 2.5 mm, 0.008 rad, 0.078 rad. Later the modes part and the runs diverge, as any two runs of
-    # this experiment with different rounding do (the joints pass pi/2 and the input constraint latches, DESIGN.md).
-    window = fw["t"] < 40.0
+    # Both runs select the same modes for the first 13 selections (measured: they part at t = 26 s) and there the
+    # firmware tracks like the simulator within the servo model (velocity steps of 0.024 rad/s, encoder steps of
+    # 1.5 mrad; measured gaps 1.4 mm, 0.063 rad in phi). Later the modes part, as any two runs with different
+    # rounding may where two candidates' J are close, but the firmware run still tracks (docs/firmware.md).
+    window = fw["t"] < 20.0
     assert (fw["mode"][window] == sim["mode"][window]).all()
     gap_pos = np.abs(e_fw[window][:, pos] - e_sim[window][:, pos]).max()
     gap_ang = np.abs(e_fw[window][:, [2, 5]] - e_sim[window][:, [2, 5]]).max()
     gap_phi = np.abs(fw.phi[window] - sim.phi[window]).max()
-    print(f"\nfirmware vs simulate, t < 40 s: position error gap {gap_pos * 1e3:.2f} mm, angle gap {gap_ang:.4f} rad, "
-          f"phi gap {gap_phi:.4f} rad; whole run: max |e_pos| fw {np.abs(e_fw[:, pos]).max() * 1e3:.1f} mm, "
-          f"sim {np.abs(e_sim[:, pos]).max() * 1e3:.1f} mm; wall {wall:.2f} s")
+    settled = fw["t"] >= 5.0
+    print(f"\nfirmware vs simulate, t < 20 s: position error gap {gap_pos * 1e3:.2f} mm, angle gap {gap_ang:.4f} rad, "
+          f"phi gap {gap_phi:.4f} rad; after 5 s: max |e_pos| fw {np.abs(e_fw[settled][:, pos]).max() * 1e3:.1f} mm, "
+          f"sim {np.abs(e_sim[settled][:, pos]).max() * 1e3:.1f} mm; wall {wall:.2f} s")
     assert gap_pos < 0.005
     assert gap_ang < 0.02
     assert gap_phi < 0.15
+    # The whole run on the emulated servos: no stop, joints within pi/2, errors a few millimetres (measured
+    # 6.4 mm, 0.027 rad, max |phi| 1.10 rad; the simulator 0.09 mm, 0.0003 rad).
+    assert not (fw["stopped"] > 0).any()
+    assert np.abs(fw.phi).max() < np.pi / 2
+    assert np.abs(e_fw[settled][:, pos]).max() < 0.010
+    assert np.abs(e_fw[settled][:, [2, 5]]).max() < 0.05
     # Every command inside the servo's limits: |u| within the velocity limit written at start (4 rad/s default).
     assert np.abs(fw.matrix("u", 9)).max() <= 4.0 + 1e-9
     # Bytes per cycle: Fast Sync Read (31 out, 144 in) + one Sync Write (99 out) for 17 servos.
