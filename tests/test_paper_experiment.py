@@ -2,6 +2,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from snakecpp.experiment import simulate
 from snakecpp.logs import read_log
@@ -95,3 +96,21 @@ def test_heading_reading_hard_limits_hold_and_tracking_degrades(tmp_path):
     assert np.sqrt(np.mean(e ** 2)) < 0.005          # RMS position error (measured 2.0 mm)
     assert 0.005 < s["max_position_error_after_settle"] < 0.05  # a joint past the limit is needed (24 mm)
     assert (log["status"] == "limited").mean() < 0.3
+
+
+def test_section_v_rotated_by_pi_is_the_same_experiment(tmp_path):
+    """The model is invariant under planar rotations: Section V turned by pi about the origin (positions negated,
+    angles + pi) gives the same errors and joint angles. This is why examples/caging.toml may keep p_h(0) = [0, 0, pi]
+    as a heading: under the tail-ward reading the paper's caging run is that run rotated by pi (README, 'Choices')."""
+    rotated = tmp_path / "rotated.toml"
+    rotated.write_text(f'include = ["{EXAMPLES / "tracking_paper.toml"}"]\n[initial]\nhead = [0.0, 0.0, {math.pi!r}]\n'
+                       f"[target]\nw_e = [0.4, 0.4, {math.pi / 2!r}, 0.8, 0.4, {-math.pi / 2!r}]\n")
+    a = simulate(EXAMPLES / "tracking_paper.toml", tmp_path / "a", progress=False)
+    b = simulate(rotated, tmp_path / "b", progress=False)
+    la, lb = read_log(tmp_path / "a"), read_log(tmp_path / "b")
+    np.testing.assert_allclose(lb["x_h"], -la["x_h"], atol=1e-7)
+    np.testing.assert_allclose(lb.phi, la.phi, atol=1e-7)
+    flip = np.array([-1, -1, 1, -1, -1, 1])  # position errors turn with the frame, angle errors do not
+    np.testing.assert_allclose(lb.errors * flip, la.errors, atol=1e-7)
+    assert (lb["mode"] == la["mode"]).all()
+    assert b["max_abs_phi"] == pytest.approx(a["max_abs_phi"], abs=1e-7)
