@@ -3,8 +3,8 @@
 // takes minutes per run); build and run by hand:
 //
 //   g++ -O2 -std=c++17 -Icpp/include -I/usr/include/eigen3 bench/mode_sequence_search.cpp -o /tmp/mode_search
-//   /tmp/mode_search examples/tracking.toml --beam 30                  # search the whole mode sequence
-//   /tmp/mode_search examples/tracking.toml --ref phi_ref.txt --k-post 1 --w-post 3   # posture reference
+//   /tmp/mode_search examples/tracking_ring.toml --beam 30                  # search the whole mode sequence
+//   /tmp/mode_search examples/tracking_ring.toml --ref phi_ref.txt --k-post 1 --w-post 3   # posture reference
 //
 // Without --beam the selection is the library's predictive one (same horizon and weights as the config), plus
 // the optional posture terms. With --beam B the whole 120-s mode sequence is planned before the run: a beam

@@ -6,7 +6,7 @@ previous second's solution (continuation, so the reference is one branch as far 
 that the target poses admit shapes within the joint limits, and it is the reference that
 bench/mode_sequence_search.cpp --ref tries to follow.
 
-    python bench/posture_reference.py examples/tracking.toml phi_ref.txt
+    python bench/posture_reference.py examples/tracking_ring.toml phi_ref.txt
 
 Writes rows "t phi_0 .. phi_{n-1}" and prints the largest |phi*| and the largest jump between seconds.
 """
