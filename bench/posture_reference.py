@@ -1,4 +1,5 @@
-"""Posture reference phi*(t) for the Section V target (docs/joint_limits.md, section 9).
+"""Posture reference phi*(t) for the Section V ring target (the heading reading;
+docs/joint_limits.md, section 9).
 
 At every second of the target, the joint angles that put the second control point on its target pose with the
 head on its own, and the smallest sum of phi^4 (a smooth stand-in for the largest |phi|), found by SLSQP from the
