@@ -43,6 +43,7 @@ def test_default_meets_the_criteria_further_from_the_limit(tmp_path):
     assert_meets_the_three_criteria(s)  # measured 0.030 mm, 0.00009 rad, 0.92 rad, no stop
     assert s["max_abs_phi"] < p["max_abs_phi"] - 0.1  # 0.92 against 1.11 rad
     assert s["steps_stopped"] == 0
+    assert s["steps_self_crossing"] == p["steps_self_crossing"] == 0  # the body never passes through itself
 
 
 def test_hard_joint_limits_config_meets_the_criteria(tmp_path):
@@ -83,6 +84,8 @@ def test_heading_reading_default_tracks_without_stalling_but_passes_the_limit(tm
     assert s["max_position_error_after_settle"] < 0.005
     assert s["max_orientation_error_after_settle"] < 0.02
     assert math.pi / 2 < s["max_abs_phi"] < 3.0
+    # ... and the body passes through itself: a real robot could not (measured 1551 of 2400 steps, from 42.45 s).
+    assert s["steps_self_crossing"] > 240 and 30 < s["first_time_self_crossing"] < 60
 
 
 def test_heading_reading_hard_limits_hold_and_tracking_degrades(tmp_path):

@@ -75,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
             summary = simulate(args.config, args.out, engine=args.engine, progress=not args.quiet)
             keys = ["candidates", "distinct_modes", "max_position_error_after_settle",
                     "max_orientation_error_after_settle", "max_abs_phi", "steps_over_joint_limit", "steps_stopped",
-                    "fraction_stopped", "wall_time",
+                    "fraction_stopped", "steps_self_crossing", "wall_time",
                     # the 3D (handcart) runs' headline numbers
                     "max_position_error_after_grip", "max_relative_pose_deviation_after_grip", "cart_travel",
                     "held_fraction_after_grip"]

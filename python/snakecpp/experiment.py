@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 from . import _core
+from .body import count_self_crossings
 from .logs import read_log, summarize, write_summary
 
 ENGINES = ("kinematic", "mujoco")
@@ -75,8 +76,13 @@ def simulate(config: str | Path, out: str | Path, engine: str = "kinematic", pro
     wall = time.perf_counter() - t0
     if bar:
         bar.close()
-    summary = summarize(read_log(log_path), candidates=candidates, joint_limit=cfg.joint_limit, wall_time=wall)
+    log = read_log(log_path)
+    summary = summarize(log, candidates=candidates, joint_limit=cfg.joint_limit, wall_time=wall)
     summary["engine"] = engine
     summary["config"] = str(config)
+    summary["link_length"] = cfg.link_length  # lets `snakecpp plot` draw the body from the log alone
+    crossings, first = count_self_crossings(log["x_h"], log["y_h"], log["theta_h"], log.phi, cfg.link_length)
+    summary["steps_self_crossing"] = crossings  # the model ignores the body's extent (snakecpp.body)
+    summary["first_time_self_crossing"] = float(log["t"][first]) if first is not None else None
     write_summary(summary, out / "summary.json")
     return summary

@@ -16,20 +16,41 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .body import body_outline  # noqa: E402
 from .logs import Log, read_log  # noqa: E402
 
 ERROR_LABELS = ["$e_1$ x_h [m]", "$e_2$ y_h [m]", r"$e_3$ $\theta_h$ [rad]",
                 "$e_4$ x_k [m]", "$e_5$ y_k [m]", r"$e_6$ $\theta_k$ [rad]"]
 
 
-def _joint_limit(run_dir: Path) -> float:
+def _summary_value(run_dir: Path, key: str, default):
     s = run_dir / "summary.json"
     if s.exists():
-        return float(json.loads(s.read_text()).get("joint_limit", math.pi / 2))
-    return math.pi / 2
+        return json.loads(s.read_text()).get(key, default)
+    return default
 
 
-def draw_paths(ax, log: Log, title: str = "Paths"):
+def _joint_limit(run_dir: Path) -> float:
+    return float(_summary_value(run_dir, "joint_limit", math.pi / 2))
+
+
+def draw_bodies(ax, log: Log, link_length: float, count: int = 5) -> None:
+    """`count` snapshots of the body, evenly in time, darker later; a filled dot is a grounded wheel."""
+    steps = np.unique(np.linspace(0, len(log["t"]) - 1, count).round().astype(int))
+    phi, g = log.phi, log["grounded"]
+    for j, k in enumerate(steps):
+        shade = str(0.75 - 0.6 * j / max(1, len(steps) - 1))
+        line, wheels = body_outline((log["x_h"][k], log["y_h"][k], log["theta_h"][k]), phi[k], link_length)
+        ax.plot(line[:, 0], line[:, 1], "-", color=shade, lw=2.5, solid_capstyle="round", zorder=1,
+                label="body, every %.0f s" % (log["t"][steps[1]] - log["t"][steps[0]]) if j == 1 else None)
+        ax.scatter(wheels[:, 0], wheels[:, 1], s=9, zorder=2, edgecolors=shade,
+                   facecolors=[shade if on else "white" for on in g[k]], linewidths=0.8)
+        ax.text(line[0, 0], line[0, 1], f" {log['t'][k]:.0f} s", fontsize=6, color=shade)
+
+
+def draw_paths(ax, log: Log, title: str = "Paths", link_length: float | None = None):
+    if link_length and log.errors.shape[1] == 6 and len(log["t"]) > 1:
+        draw_bodies(ax, log, link_length)
     ax.plot(log["xd_h"], log["yd_h"], "k--", lw=1, label="head target")
     ax.plot(log["xd_k"], log["yd_k"], "k:", lw=1, label="2nd point target")
     ax.plot(log["x_h"], log["y_h"], "C0", lw=1.5, label="head")
@@ -91,10 +112,11 @@ def plot_run(run_dir: str | Path) -> list[Path]:
     run_dir = Path(run_dir)
     log = read_log(run_dir / "log.csv")
     limit = _joint_limit(run_dir)
+    link = _summary_value(run_dir, "link_length", None)
     written = []
 
     fig, ax = plt.subplots(figsize=(6, 5))
-    draw_paths(ax, log)
+    draw_paths(ax, log, link_length=link)
     written.append(_save(fig, run_dir / "paths.png"))
 
     k = log.errors.shape[1]
@@ -112,7 +134,7 @@ def plot_run(run_dir: str | Path) -> list[Path]:
 
     fig = plt.figure(figsize=(13, 9))
     grid = fig.add_gridspec(k + 4, 2)
-    draw_paths(fig.add_subplot(grid[: (k + 4) // 2, 0]), log)
+    draw_paths(fig.add_subplot(grid[: (k + 4) // 2, 0]), log, link_length=link)
     draw_joints(fig.add_subplot(grid[(k + 4) // 2:, 0]), log, limit)
     err_axes = [fig.add_subplot(grid[i, 1]) for i in range(k)]
     draw_errors(err_axes, log)
@@ -131,7 +153,7 @@ def plot_compare(run_dirs: list[str | Path], out: str | Path, labels: list[str] 
     for row, (log, label) in enumerate(zip(logs, labels)):
         t = log["t"]
         e = log.errors
-        draw_paths(axes[row, 0], log, title=label)
+        draw_paths(axes[row, 0], log, title=label, link_length=_summary_value(Path(run_dirs[row]), "link_length", None))
         ax = axes[row, 1]
         ax.plot(t, np.abs(log.phi).max(axis=1), lw=1)
         ax.axhline(limit, color="k", ls=":")
