@@ -171,6 +171,14 @@ void write_result(const std::string& path, const snakecpp::firmware::LoopResult&
   write_ids(f, r.safe_stop.confirmed);
   std::fprintf(f, ", \"unconfirmed\": ");
   write_ids(f, r.safe_stop.unconfirmed);
+  // Yaw servos whose Goal Velocity read back 0 after the stop, those it could not be confirmed for, and those
+  // whose expired Bus Watchdog had made their goal read-only (cleared once torque was off; JointBus::safe_stop).
+  std::fprintf(f, ", \"velocity_confirmed\": ");
+  write_ids(f, r.safe_stop.velocity_confirmed);
+  std::fprintf(f, ", \"velocity_unconfirmed\": ");
+  write_ids(f, r.safe_stop.velocity_unconfirmed);
+  std::fprintf(f, ", \"watchdog_cleared\": ");
+  write_ids(f, r.safe_stop.watchdog_cleared);
   std::fprintf(f, "},\n");
   std::fprintf(f,
                "  \"homing\": {\"enabled\": %s, \"done\": %s, \"steps\": %d, \"duration\": %.4f, \"start_error\": %.6f, "

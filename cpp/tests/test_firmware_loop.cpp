@@ -70,11 +70,43 @@ int column(const LoopRun& r, const std::string& name) {
   return -1;
 }
 
+/// A stall of the controller process (descheduled on a loaded machine) just as a signal arrives: at step `at`
+/// the emulated servos run `seconds` on before `*flag` is set to `sig`.
+struct Stall {
+  int at = -1;                              ///< step whose wait stalls
+  double seconds = 0;                       ///< how long the servos hear nothing
+  volatile std::sig_atomic_t* flag = nullptr;  ///< the loop's stop flag
+  int sig = SIGINT;                         ///< the signal that arrives
+};
+
+/// The virtual clock, with an optional Stall.
+class StallingClock final : public LoopClock {
+ public:
+  StallingClock(double dt, dynamixel::Emulator& emu, const Stall* stall)
+      : LoopClock(dt), inner_(dt, emu), emu_(emu), stall_(stall) {}
+  void start() override { inner_.start(); }
+  double wait(int k, const volatile std::sig_atomic_t* stop) override {
+    const double late = inner_.wait(k, stop);
+    if (stall_ && k == stall_->at) {
+      emu_.advance(stall_->seconds);
+      *stall_->flag = stall_->sig;
+    }
+    return late;
+  }
+  double now() const override { return inner_.now(); }
+  bool realtime() const override { return false; }
+
+ private:
+  VirtualClock inner_;
+  dynamixel::Emulator& emu_;
+  const Stall* stall_;
+};
+
 /// Runs the loop on an emulated chain with `faults`; `emu_ids` overrides the emulated IDs (default: [bus] ids).
 LoopRun run_loop(const std::string& name, const std::string& text, const dynamixel::FaultConfig& faults = {},
              std::vector<int> emu_ids = {}, const volatile std::sig_atomic_t* stop = nullptr,
              bool place_initial_shape = true, std::vector<std::pair<int, int>> models = {},
-             std::vector<std::pair<int, double>> positions = {}) {
+             std::vector<std::pair<int, double>> positions = {}, const Stall* stall = nullptr) {
   LoopRun run;
   run.dir = ::testing::TempDir() + "fw_" + name;
   std::filesystem::create_directories(run.dir);
@@ -99,9 +131,9 @@ LoopRun run_loop(const std::string& name, const std::string& text, const dynamix
   bus.open(emu.port_path(), bus_options(bus_cfg));
   JointBus joints(bus, map, bus_cfg);
   SimulatedPoseSource source(cfg, mocap);
-  VirtualClock clock(cfg.control.dt, emu);
+  StallingClock clock(cfg.control.dt, emu, stall);
   FirmwareLoop fw(cfg, bus_cfg, mocap, joints, source, clock, run.dir);
-  run.result = fw.run(stop);
+  run.result = fw.run(stall ? stall->flag : stop);
   emu.advance(bus_cfg.watchdog + 0.05);  // a servo the safe stop could not reach: its watchdog stops it
   run.servos = emu.states();
   read_log(run);
@@ -111,6 +143,10 @@ LoopRun run_loop(const std::string& name, const std::string& text, const dynamix
 void expect_safe(const LoopRun& r) {
   for (const auto& s : r.servos) {
     if (s.present) EXPECT_FALSE(s.torque) << "servo " << s.id << " still has torque on";
+    // A velocity-mode servo left with a goal moves again at it as soon as its torque (or an expired watchdog's
+    // hold) is released: the safe stop must leave 0.
+    if (s.present && s.mode == dynamixel::xh430::kVelocityMode)
+      EXPECT_EQ(s.goal_velocity, 0) << "servo " << s.id << " keeps Goal Velocity " << s.goal_velocity;
     EXPECT_NEAR(s.velocity_rad_s, 0.0, 1e-12) << "servo " << s.id << " still moves";
   }
   // The log is complete up to the stop: one row per completed step, t = k dt.
@@ -239,6 +275,72 @@ TEST(FirmwareLoop, StopFlagStopsSafely) {
   EXPECT_GT(r.result.steps_done, 0);
   EXPECT_LT(r.result.steps_done, 2400);
   expect_safe(r);
+}
+
+TEST(FirmwareLoop, SignalDuringAStallStillZeroesEveryGoalVelocity) {
+  // The intermittent failure of test_signal_stops_safely on a loaded machine, made deterministic: the process is
+  // descheduled longer than [bus] watchdog (0.1 s) when SIGINT arrives, so every servo's Bus Watchdog expires
+  // with the last cycle's yaw velocities in Goal Velocity, and goals are read-only from then on: the safe stop's
+  // Sync Write of zeros is refused without a word (no status reply). The read-back must catch and fix it.
+  static volatile std::sig_atomic_t flag = 0;
+  flag = 0;
+  Stall stall;
+  stall.at = 21;
+  stall.seconds = 0.2;
+  stall.flag = &flag;
+  // No homing move: its cycles run on the same clock and would count as the first steps.
+  LoopRun r = run_loop("stall_signal", paper_config(120.0, "[bus]\nhoming = false\n"), {}, {}, nullptr, true, {}, {},
+                       &stall);
+  EXPECT_EQ(r.result.cause, StopCause::kSigint) << r.result.message;
+  EXPECT_EQ(r.result.steps_done, 21);
+  expect_safe(r);
+  // The stall did hit servos with a velocity goal (else this test shows nothing): the safe stop found their
+  // watchdog expired and cleared it once their torque was off.
+  const std::vector<int> yaw = {1, 3, 5, 7, 9, 11, 13, 15, 17};
+  const SafeStopReport& ss = r.result.safe_stop;
+  EXPECT_FALSE(ss.watchdog_cleared.empty());
+  for (int id : ss.watchdog_cleared) EXPECT_EQ(id % 2, 1) << "only yaw servos need it: " << id;
+  EXPECT_EQ(ss.velocity_confirmed, yaw);
+  EXPECT_TRUE(ss.velocity_unconfirmed.empty());
+  EXPECT_EQ(ss.confirmed.size(), 17u);
+  for (const auto& s : r.servos) EXPECT_EQ(s.goal_velocity, 0) << "servo " << s.id;
+}
+
+TEST(FirmwareLoop, SafeStopRetriesALostAcknowledgement) {
+  // Torque off and the Goal Velocity read-back get kSafeStopAttempts attempts each: a dropped or corrupted
+  // reply does not leave a servo unconfirmed; a servo that is gone costs bounded attempts and is reported.
+  const config::Config cfg = config::parse(paper_config(1.0));
+  BusConfig bus_cfg = read_bus_config(cfg);
+  bus_cfg.latency_allowance = bus_cfg.emulator_latency_allowance;
+  const JointMap map(cfg.robot.n, bus_cfg);
+  dynamixel::EmulatorOptions eo;
+  eo.ids = bus_cfg.ids;
+  eo.baud = bus_cfg.baud;
+  eo.virtual_time = true;
+  dynamixel::Emulator emu(eo);
+  dynamixel::Bus bus;
+  bus.open(emu.port_path(), bus_options(bus_cfg));
+  JointBus joints(bus, map, bus_cfg);
+  joints.start();
+  VectorN<double> u = VectorN<double>::Constant(9, 0.3);
+  ASSERT_TRUE(joints.write(u, VectorN<double>::Zero(8)).ok());
+  emu.advance(0.01);
+  emu.set_absent(17, true);                          // yaw joint 8 is gone
+  emu.inject(dynamixel::FaultKind::kDrop, 1);        // servo 1's torque-off acknowledgement is lost
+  emu.inject(dynamixel::FaultKind::kCrc, 1);         // and its next reply garbled
+  const SafeStopReport rep = joints.safe_stop();
+  std::vector<int> all(17);
+  for (int i = 0; i < 17; ++i) all[static_cast<std::size_t>(i)] = i + 1;
+  all.pop_back();
+  EXPECT_EQ(rep.confirmed, all);
+  EXPECT_EQ(rep.unconfirmed, std::vector<int>{17});
+  EXPECT_EQ(rep.velocity_confirmed, (std::vector<int>{1, 3, 5, 7, 9, 11, 13, 15}));
+  EXPECT_EQ(rep.velocity_unconfirmed, std::vector<int>{17});
+  EXPECT_TRUE(rep.watchdog_cleared.empty());
+  for (int id = 1; id <= 16; ++id) {
+    EXPECT_FALSE(emu.state(id).torque) << "servo " << id;
+    EXPECT_EQ(emu.state(id).goal_velocity, 0) << "servo " << id;
+  }
 }
 
 TEST(FirmwareLoop, HomingMovesTheJointsToTheStartShapeFirst) {

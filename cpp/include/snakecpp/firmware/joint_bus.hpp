@@ -13,7 +13,8 @@
 ///       joints.phi();  joints.pitch();            // joint angles [rad]
 ///       st = joints.write(u, pitch_goal);         // one Sync Write: yaw Goal Velocity + pitch Goal Position
 ///     }
-///     joints.safe_stop();                         // velocities 0, torque off (broadcast, then each servo)
+///     joints.safe_stop();                         // velocities 0, torque off (broadcast, then each servo),
+///                                                 // each yaw Goal Velocity read back 0
 ///
 /// Start-up (start()), for every servo in joint order: Ping (model number must be 1040, XH430-V350-R), torque
 /// off, Hardware Error Status must be 0, Return Delay Time, Operating Mode (velocity for yaw joints, position for
@@ -63,10 +64,13 @@ inline dynamixel::BusOptions bus_options(const BusConfig& b) {
 
 /// What the safe stop achieved.
 struct SafeStopReport {
-  bool zero_sent = false;              ///< the zero-velocity Sync Write went out
+  bool zero_sent = false;              ///< the zero-velocity Sync Write went out (no servo acknowledges it)
   bool broadcast_sent = false;         ///< the broadcast Torque Enable = 0 went out
   std::vector<int> confirmed;          ///< servo IDs that acknowledged Torque Enable = 0
   std::vector<int> unconfirmed;        ///< servo IDs that did not answer (lost, or powered off)
+  std::vector<int> velocity_confirmed;    ///< yaw servo IDs whose Goal Velocity read back 0
+  std::vector<int> velocity_unconfirmed;  ///< yaw servo IDs whose Goal Velocity could not be confirmed 0
+  std::vector<int> watchdog_cleared;      ///< yaw servo IDs with an expired Bus Watchdog, cleared (torque off) to zero the goal
 };
 
 /// The servos of one robot on one bus.
@@ -209,33 +213,79 @@ class JointBus {
     return write_.write(bus_);
   }
 
+  /// Attempts per servo of each safe-stop transaction (torque off, the goal-velocity check): bounded, so a lost
+  /// servo costs at most this many timeouts per step.
+  static constexpr int kSafeStopAttempts = 3;
+
   /// The safe stop: one Sync Write with every yaw velocity 0 (pitch goals held), a broadcast Torque Enable = 0,
-  /// then Torque Enable = 0 to each servo with its acknowledgement (one attempt each, so a lost servo costs one
-  /// timeout). Never throws.
+  /// then Torque Enable = 0 to each servo with its acknowledgement, then a read-back of every yaw servo's Goal
+  /// Velocity until it is 0 (see below). At most kSafeStopAttempts attempts per servo and step. Never throws.
+  ///
+  /// Why the read-back: the Sync Write has no reply, and a servo whose Bus Watchdog has expired (the loop stalled
+  /// longer than [bus] watchdog, e.g. on a loaded machine) refuses every goal write — its goals are read-only until
+  /// Bus Watchdog is written 0 (ROBOTIS e-Manual, XH430-V350-R, Bus Watchdog (98)). Such a servo keeps its last
+  /// Goal Velocity: stopped only while the error lasts, and moving again at that velocity once anyone clears it
+  /// with torque on. So for each yaw servo that acknowledged torque off and reads Torque Enable = 0, an expired
+  /// watchdog is cleared (watchdog_cleared; harmless with torque off), Goal Velocity = 0 written with
+  /// acknowledgement, and read back. The result is in velocity_confirmed / velocity_unconfirmed.
+  /// \warning A servo that did not acknowledge torque off never gets its watchdog cleared (it could move).
   SafeStopReport safe_stop() {
     using namespace dynamixel;
     SafeStopReport rep;
+    const int saved = bus_.options().retries;
     try {
       VectorN<double> zero = VectorN<double>::Zero(map_.n());
       rep.zero_sent = write(zero, last_pitch_goal_).ok();
       const std::uint8_t off = 0;
       rep.broadcast_sent = bus_.write(kBroadcastId, xh430::kTorqueEnable, &off, 1).ok();
-      const int saved = bus_.options().retries;
-      bus_.set_retries(0);
+      bus_.set_retries(0);  // the attempts are counted here
+      std::vector<char> torque_off(static_cast<std::size_t>(map_.joints()), 0);
       for (int s = 0; s < map_.joints(); ++s) {
-        const BusStatus st = bus_.write(map_.id(s), xh430::kTorqueEnable, &off, 1);
-        // An error answer (e.g. the alert of an overloaded servo) still proves the servo heard it.
-        (st.ok() || st.fault == Fault::kServoError ? rep.confirmed : rep.unconfirmed).push_back(map_.id(s));
+        for (int a = 0; a < kSafeStopAttempts && !torque_off[static_cast<std::size_t>(s)]; ++a)
+          // ok() includes an answer with only the alert bit (an overloaded servo heard it); an error number
+          // (e.g. CRC Error: the instruction arrived corrupted and was not applied) is retried.
+          torque_off[static_cast<std::size_t>(s)] = bus_.write(map_.id(s), xh430::kTorqueEnable, &off, 1).ok();
+        (torque_off[static_cast<std::size_t>(s)] ? rep.confirmed : rep.unconfirmed).push_back(map_.id(s));
       }
-      bus_.set_retries(saved);
+      for (int i = 0; i < map_.n(); ++i) {
+        const int s = JointMap::yaw_index(i);
+        const bool zero_ok = torque_off[static_cast<std::size_t>(s)] && confirm_zero_velocity(s, rep);
+        (zero_ok ? rep.velocity_confirmed : rep.velocity_unconfirmed).push_back(map_.id(s));
+      }
     } catch (const std::exception&) {
       // The port itself failed (e.g. the adapter was unplugged): the servos' watchdog stops them.
     }
+    bus_.set_retries(saved);
     started_ = false;
     return rep;
   }
 
  private:
+  /// Reads yaw slot `s`'s Goal Velocity until it is 0 (at most kSafeStopAttempts reads), writing 0 in between
+  /// (first clearing an expired watchdog if Torque Enable reads 0). True when a read returned 0.
+  bool confirm_zero_velocity(int s, SafeStopReport& rep) {
+    using namespace dynamixel;
+    static const Item& gv = xh430::item("Goal Velocity");
+    static const Item& wd = xh430::item("Bus Watchdog");
+    static const Item& te = xh430::item("Torque Enable");
+    const std::uint8_t id = map_.id(s);
+    bool cleared = false;
+    for (int a = 0;; ++a) {
+      std::int32_t v = 1;
+      const bool read_ok = bus_.read(id, gv, &v).ok();
+      if (read_ok && v == 0) return true;
+      if (a + 1 >= kSafeStopAttempts) return false;
+      if (!read_ok) continue;  // lost or garbled reply: ask again
+      std::int32_t w = 0, torque = 1;
+      if (!cleared && bus_.read(id, wd, &w).ok() && w < 0 && bus_.read(id, te, &torque).ok() && torque == 0 &&
+          bus_.write(id, wd, 0).ok()) {
+        cleared = true;
+        rep.watchdog_cleared.push_back(id);
+      }
+      bus_.write(id, gv, 0);  // acknowledged, but only the next read-back counts
+    }
+  }
+
   [[noreturn]] void refuse(int s, const std::string& why) const {
     throw StartError("start refused: " + map_.describe(s) + ": " + why);
   }
