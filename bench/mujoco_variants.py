@@ -2,9 +2,11 @@
 
     python bench/mujoco_variants.py runs/mj_report/caging runs/mj_report/caging-margin ...
 
-Columns (MuJoCo run; errors after 5 s): max / rms position error, stopped steps, lifted pairs above 2 mm, the
-smallest support margin of the mode in force, axle and contact slip (mean; mean in the 3 steps from a switch), and
-with an object: caged fraction and how far it moved along the target.
+Columns (MuJoCo run; errors after 5 s): max / rms position error, max orientation error, the position error at
+the end, stopped steps, lifted pairs above 2 mm, the smallest support margin of the mode in force, max |phi| and
+the steps with a joint past the controller's joint limit (issue 2's criteria; the body's yaw stop is at 2.6 rad),
+axle and contact slip (mean; mean in the 3 steps from a switch), and with an object: caged fraction and how far it
+moved along the target.
 """
 from __future__ import annotations
 
@@ -22,6 +24,10 @@ def row(d: Path) -> str:
     t = lm["t"]
     late = t >= 5.0
     e = np.abs(lm.errors[late][:, [0, 1, 3, 4]])
+    ang = np.abs(lm.errors[late][:, [2, 5]])
+    end = np.abs(lm.errors[-1][[0, 1, 3, 4]]).max()
+    limit = json.loads((d / "mujoco" / "summary.json").read_text()).get("joint_limit", np.pi / 2)
+    over = int((np.abs(lm.phi) > limit).any(axis=1).sum())
     sw = np.flatnonzero(np.diff(lm["mode"]) != 0) + 1
     near = np.zeros(len(t), dtype=bool)
     for s in sw:
@@ -29,9 +35,9 @@ def row(d: Path) -> str:
     lift = lm["lift_min"]
     up = np.isfinite(lift)
     cs = lm["contact_slip_mean"] if "contact_slip_mean" in lm else np.full(len(t), np.nan)  # older logs: "nan"
-    cells = [d.name, f"{1e3 * e.max():.1f}", f"{1e3 * np.sqrt(np.mean(e ** 2)):.2f}",
-             f"{100 * lm['stopped'].mean():.1f} %", f"{100 * (lift[up] > 2e-3).mean():.0f} %",
-             f"{1e3 * np.nanmin(lm['support_margin']):.1f}", f"{np.abs(lm.phi).max():.2f}",
+    cells = [d.name, f"{1e3 * e.max():.1f}", f"{1e3 * np.sqrt(np.mean(e ** 2)):.2f}", f"{1e3 * ang.max():.1f}",
+             f"{1e3 * end:.1f}", f"{100 * lm['stopped'].mean():.1f} %", f"{100 * (lift[up] > 2e-3).mean():.0f} %",
+             f"{1e3 * np.nanmin(lm['support_margin']):.1f}", f"{np.abs(lm.phi).max():.2f}", f"{over}",
              f"{1e3 * np.nanmean(lm['slip_mean']):.2f} / {1e3 * np.nanmean(lm['slip_mean'][near]):.1f}",
              f"{1e3 * np.nanmean(cs):.2f} / {1e3 * np.nanmean(cs[near]):.1f}"]
     if "caged" in lm:
@@ -45,7 +51,8 @@ def row(d: Path) -> str:
 
 if __name__ == "__main__":
     dirs = [Path(a) for a in sys.argv[1:]]
-    head = ["run", "pos max [mm]", "pos rms [mm]", "stopped", "lifted > 2 mm", "margin min [mm]", "max abs phi",
+    head = ["run", "pos max [mm]", "pos rms [mm]", "ang max [mrad]", "pos at end [mm]", "stopped", "lifted > 2 mm",
+            "margin min [mm]", "max abs phi", "steps over joint limit",
             "axle slip mean / at switches [mm/s]", "contact slip mean / at switches [mm/s]"]
     if any((d / "mujoco" / "mujoco.json").exists() and "object" in json.loads((d / "mujoco" / "mujoco.json").read_text())
            for d in dirs):
