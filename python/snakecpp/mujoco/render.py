@@ -35,10 +35,14 @@ def _make_renderer(model, width: int, height: int):
 
 def render_frame(robot, width: int = 640, height: int = 480, distance: Optional[float] = None,
                  elevation: float = -60.0, azimuth: float = 90.0, lookat=None) -> np.ndarray:
-    """(height, width, 3) uint8 image of ``robot`` (a :class:`MujocoRobot`), camera aimed at its centre of mass
-    (or at the floor point ``lookat`` = (x, y), a fixed camera that shows the robot moving against the 0.1 m floor squares)."""
+    """(height, width, 3) uint8 image of ``robot`` (a :class:`.robot_base.PhysicsRobot`: the planar
+    :class:`MujocoRobot` or the handcart bench), camera aimed at the floor under its centre of mass (or at the floor
+    point ``lookat`` = (x, y), a fixed camera that shows the robot moving against the 0.1 m floor squares, or at the
+    world point ``lookat`` = (x, y, z) [m]). ``distance`` defaults to 2.2 n l."""
     if not (16 <= width <= 1280 and 16 <= height <= 960):
         raise ValueError(f"image size {width}x{height} is out of range: need 16..1280 x 16..960")
+    if lookat is not None and np.shape(lookat) not in ((2,), (3,)):
+        raise ValueError(f"lookat has shape {np.shape(lookat)}: need (x, y) on the floor or (x, y, z) [m]")
     r = robot._renderer
     if r is None or r.width != width or r.height != height:
         if r is not None:
@@ -48,9 +52,10 @@ def render_frame(robot, width: int = 640, height: int = 480, distance: Optional[
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
     if lookat is None:
         cam.lookat[:] = robot.data.subtree_com[robot.head_body]
+        cam.lookat[2] = 0.0
     else:
-        cam.lookat[:2] = lookat
-    cam.lookat[2] = 0.0
+        cam.lookat[:] = 0.0
+        cam.lookat[:len(lookat)] = lookat
     cam.distance = distance if distance is not None else 2.2 * robot.params.n * robot.params.link_length
     cam.elevation = elevation
     cam.azimuth = azimuth
