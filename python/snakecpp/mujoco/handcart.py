@@ -66,9 +66,9 @@ from typing import Callable, Optional, Sequence
 import mujoco
 import numpy as np
 
-from .engine import ENCODER_RESOLUTION
 from .lifting import tyre_height_matrix
 from .model import _LINK, _OBJECT, RobotParams, build_mjcf
+from .robot_base import ENCODER_RESOLUTION, PhysicsRobot  # noqa: F401 (hc.ENCODER_RESOLUTION)
 from .runner import _typed
 
 #: [engine] keys of the handcart run (all optional).
@@ -247,8 +247,11 @@ def middle_lift(n: int, l: float, phi: np.ndarray, grounded: np.ndarray, g0: int
 
 
 # ------------------------------------------------------------------------------------------------------- the bench
-class HandcartBench:
-    """The raised n-wheel robot and the cart in MuJoCo, with servos, a 6-DOF mocap of head and tail, slip sensing."""
+class HandcartBench(PhysicsRobot):
+    """The raised n-wheel robot and the cart in MuJoCo, with servos, a 6-DOF mocap of head and tail, slip sensing.
+
+    The servos, the mocap schedule, the slip statistics and the contacts are :class:`.robot_base.PhysicsRobot`'s;
+    this class adds the forks and the cart, the 6-DOF poses, the raised joints' ramps and the middle lift."""
 
     def __init__(self, cfg, params: Optional[RobotParams] = None, cart: Optional[CartParams] = None, seed: int = 0,
                  mocap_rate: float = 120.0, mocap_noise: float = 0.001, mocap_angle_noise: float = 0.002,
@@ -268,42 +271,26 @@ class HandcartBench:
             raise ValueError(f"engine.pitch_hinge_limit = {p.pitch_hinge_limit} is out of range: need > "
                              f"max |[spatial] pitch| + 0.1 = {raised.max() + 0.1:.3f} rad")
         self.cart_params = cart if cart is not None else CartParams()
-        if not (math.isfinite(mocap_rate) and 1.0 <= mocap_rate <= 10000.0):
-            raise ValueError(f"mocap_rate = {mocap_rate!r} is out of range: need 1 <= rate <= 10000 Hz")
-        for name, value in (("mocap_noise", mocap_noise), ("mocap_angle_noise", mocap_angle_noise)):
-            if not (math.isfinite(value) and 0.0 <= value <= 0.1):
-                raise ValueError(f"{name} = {value!r} is out of range: need 0 <= value <= 0.1")
-        self.mocap_period = 1.0 / mocap_rate
-        self.mocap_noise, self.mocap_angle_noise = float(mocap_noise), float(mocap_angle_noise)
-        self.quantize_encoders = bool(quantize_encoders)
-        self.rng = np.random.default_rng(seed)
+        self._init_sensing(seed, mocap_rate, mocap_noise, mocap_angle_noise, quantize_encoders)
         self.n, self.n_j = n, self.sp_model.n_j
         self.g0, self.g1 = self.sp_model.first_ground_wheel, self.sp_model.last_ground_wheel
         self.raised_pitch = np.array([i for i in range(n - 1) if self.sp_model.pitch_column(i) >= 0], dtype=int)
         self.raised_column = np.array([self.sp_model.pitch_column(i) for i in self.raised_pitch], dtype=int)
         self.target = HandcartTarget(cfg)
         self._design_grip()
-        self.xml = self._build()
-        self.model = mujoco.MjModel.from_xml_string(self.xml)
-        self.data = mujoco.MjData(self.model)
-        self._ids()
-        self._renderer = None
+        self._load(self._build())
+        self._cart_ids()
         self.grounded = np.ones(n, dtype=bool)
         self.u = np.zeros(self.n_j)
         self._pitch_base = np.zeros(n - 1)   # controlled part of the pitch targets (raised joints), at the tick
         self._pitch_rate = np.zeros(n - 1)
         self._pitch_lift = np.zeros(n - 1)
-        self._pitch_integral = np.zeros(n - 1)
         self._mocap = np.zeros(12)
-        self._next_mocap = 0.0
         #: [s] at a mode switch, the wheels grounded in the old or the new mode stay down this long before the new
         #: mode's lifted wheels rise (0: switch at once, as the planar bench)
         self.set_down_first = 0.0
         self._transition_mask = np.ones(n, dtype=bool)
         self._transition_until = -np.inf
-        self._slip_sum = np.zeros(n)
-        self._slip_count = np.zeros(n)
-        self._slip_max = np.full(n, np.nan)
 
     # ---------------------------------------------------------------------------------------------- model building
     def _design_grip(self) -> None:
@@ -403,51 +390,22 @@ class HandcartBench:
         spec.compile()
         return spec.to_xml()
 
-    def _ids(self) -> None:
-        m, n = self.model, self.n
-        J, B, S, G, A = (mujoco.mjtObj.mjOBJ_JOINT, mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_SITE,
-                         mujoco.mjtObj.mjOBJ_GEOM, mujoco.mjtObj.mjOBJ_ACTUATOR)
-
-        def ids(kind, names):
-            out = np.array([mujoco.mj_name2id(m, kind, s) for s in names], dtype=int)
-            if (out < 0).any():
-                raise RuntimeError(f"model lacks one of {names}")
-            return out
-
-        self.yaw_joints = ids(J, [f"yaw_{i}" for i in range(n)])
-        self.pitch_joints = ids(J, [f"pitch_{i}" for i in range(n - 1)])
-        self.yaw_qpos, self.yaw_dof = m.jnt_qposadr[self.yaw_joints], m.jnt_dofadr[self.yaw_joints]
-        self.pitch_qpos, self.pitch_dof = m.jnt_qposadr[self.pitch_joints], m.jnt_dofadr[self.pitch_joints]
-        self.servo_joints = np.concatenate([self.yaw_joints, self.pitch_joints])
-        self.servo_dof = m.jnt_dofadr[self.servo_joints]
-        self.head_body = int(ids(B, ["link_0"])[0])
+    def _cart_ids(self) -> None:
+        """Ids of what the handcart adds to build_mjcf's robot (the robot's own are :meth:`PhysicsRobot._load`'s)."""
+        m, n, ids = self.model, self.n, self._name_ids
+        J, B, S, G = mujoco.mjtObj.mjOBJ_JOINT, mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_SITE, mujoco.mjtObj.mjOBJ_GEOM
         self.tail_body = int(ids(B, [f"link_{2 * n - 1}"])[0])
-        self.head_site = int(ids(S, ["head_tip"])[0])
-        self.axle_sites = ids(S, [f"axle_{i}" for i in range(n)])
-        self.axle_bodies = m.site_bodyid[self.axle_sites]
         self.tail_site = int(self.axle_sites[-1])
         self.grip_sites = ids(S, ["fork_h_grip", "fork_t_grip"])
-        self.tyre_geoms = ids(G, [f"tyre_{i}_{s}" for i in range(n) for s in ("l", "r")]).reshape(n, 2)
-        self.floor_geom = int(ids(G, ["floor"])[0])
-        self._tyre_slot = -np.ones(m.ngeom, dtype=int)
-        self._tyre_slot[self.tyre_geoms.ravel()] = np.arange(2 * n)
         self.fork_geoms = [set(ids(G, [f"fork_{e}_{k}" for k in ("back", "floor", "lip", "arm")]).tolist())
                            for e in ("h", "t")]
         self.handle_geom = int(ids(G, ["cart_handle"])[0])
         self.cart_body = int(ids(B, ["cart"])[0])
         self.cart_qpos = int(m.jnt_qposadr[ids(J, ["cart_root"])[0]])
         self.cart_tyre_bodies = ids(B, ["cart_wheel_l", "cart_wheel_r"])
-        self.yaw_act = ids(A, [f"yaw_{i}" for i in range(n)])
-        self.yaw_ff_act = ids(A, [f"yaw_ff_{i}" for i in range(n)])
-        self.pitch_act = ids(A, [f"pitch_{i}" for i in range(n - 1)])
         self.robot_bodies = np.array([b for b in range(m.nbody) if m.body_rootid[b] == self.head_body])
 
     # ------------------------------------------------------------------------------------------------------- state
-    @property
-    def time(self) -> float:
-        """Simulated time [s] since the end of ``reset``."""
-        return float(self.data.time)
-
     def reset(self, head: Sequence[float], phi_bar: Sequence[float], settle: float = 0.3) -> None:
         """Places the robot at the spatial model's state (head pose, phi_bar), the cart at its grip place, settles."""
         head, q = np.asarray(head, dtype=float), np.asarray(phi_bar, dtype=float)
@@ -455,55 +413,30 @@ class HandcartBench:
             raise ValueError(f"head must be 6 finite numbers (x, y, z, roll, pitch, yaw), got {head!r}")
         if q.shape != (self.n_j,) or not np.all(np.isfinite(q)):
             raise ValueError(f"phi_bar must be {self.n_j} finite angles, got shape {q.shape}")
-        if not (math.isfinite(settle) and 0 <= settle <= 10):
-            raise ValueError(f"settle = {settle!r} is out of range: need 0 <= settle <= 10 s")
-        m, d, p = self.model, self.data, self.params
-        mujoco.mj_resetData(m, d)
+        self._check_settle(settle)
+        p = self.params
         R = rot_rpy(head[3:])
-        d.qpos[0:3] = head[:3] - p.link_length * R[:, 0] + [0.0, 0.0, p.wheel_radius]
-        d.qpos[3:7] = _quat(R)
-        d.qpos[self.yaw_qpos] = q[:self.n]
         base = np.zeros(self.n - 1)
         base[self.raised_pitch] = q[self.raised_column]
+        self._place(head[:3] - p.link_length * R[:, 0] + [0.0, 0.0, p.wheel_radius], _quat(R), q[:self.n], base)
         self.grounded = np.ones(self.n, dtype=bool)
         self._transition_until = -np.inf
         self._pitch_base, self._pitch_rate = base, np.zeros(self.n - 1)
         self._pitch_lift = np.zeros(self.n - 1)
-        self._pitch_integral = np.zeros(self.n - 1)
-        d.qpos[self.pitch_qpos] = base
-        d.act[self.yaw_act] = q[:self.n]
-        d.ctrl[:] = 0.0
-        d.ctrl[self.pitch_act] = base
         x, y, yaw = self.cart_start
-        d.qpos[self.cart_qpos:self.cart_qpos + 7] = [x, y, 0.0, math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)]
+        self.data.qpos[self.cart_qpos:self.cart_qpos + 7] = [x, y, 0.0, math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)]
         self.u = np.zeros(self.n_j)
-        mujoco.mj_forward(m, d)
-        if settle > 0:
-            self._advance(settle, track=False)
-        d.time = 0.0
-        mujoco.mj_forward(m, d)
-        self._next_mocap = 0.0
-        self._sample_mocap()
-        self._slip_sum[:] = 0.0
-        self._slip_count[:] = 0.0
-        self._slip_max[:] = np.nan
+        self._settle(settle)
 
     # ---------------------------------------------------------------------------------------------------- commands
     def command(self, u: Sequence[float], grounded: Sequence[bool]) -> None:
         """phi_bar rates u (n_j,) for the next step: yaw rates to the velocity servos (clipped to the no-load
         speed), raised pitch rates integrated into position targets; the mode ``grounded`` lifts middle wheels."""
-        u = np.asarray(u, dtype=float)
-        if u.shape != (self.n_j,):
-            raise ValueError(f"u has shape {u.shape}, expected ({self.n_j},)")
-        if not np.all(np.isfinite(u)):
-            raise ValueError("u must be finite (a NaN command never reaches a motor)")
+        u = self._checked_rates(u, self.n_j)
         g = np.asarray(grounded, dtype=bool)
         if g.shape != (self.n,) or not g.any():
             raise ValueError(f"grounded must be {self.n} booleans with at least one true")
-        w0 = self.params.no_load_speed
-        self.u = np.clip(u, -w0, w0)
-        self.data.ctrl[self.yaw_act] = self.u[:self.n]
-        self.data.ctrl[self.yaw_ff_act] = self.u[:self.n]
+        self._set_u(u)
         self._pitch_rate = np.zeros(self.n - 1)
         self._pitch_rate[self.raised_pitch] = self.u[self.raised_column]
         if self.set_down_first > 0 and not np.array_equal(g, self.grounded):
@@ -514,52 +447,15 @@ class HandcartBench:
         self.grounded = g.copy()
         self._update_lift()
 
-    def step(self, dt: float) -> None:
-        """Advances the physics by ``dt`` seconds and sums the slip statistics of the grounded wheels."""
-        if not (math.isfinite(dt) and 0 < dt <= 10):
-            raise ValueError(f"dt = {dt!r} is out of range: need 0 < dt <= 10 s")
-        self._slip_sum[:] = 0.0
-        self._slip_count[:] = 0.0
-        self._slip_max[:] = np.nan
-        self._advance(dt, track=True)
-
-    def _advance(self, dt: float, track: bool) -> None:
-        m, d, p = self.model, self.data, self.params
-        ts = m.opt.timestep
-        t_end = d.time + dt
-        while d.time < t_end - 0.5 * ts:
-            target = min(self._next_mocap, t_end) if track else t_end
-            target = min(target, d.time + self.mocap_period)
-            k = max(1, int(round((target - d.time) / ts)))
-            self._update_torque_limits()
-            self._update_lift()
-            h = k * ts
-            self._pitch_base = self._pitch_base + self._pitch_rate * h  # ramp of the raised joints' targets
-            goal = np.clip(self._pitch_base + self._pitch_lift, -p.pitch_hinge_limit, p.pitch_hinge_limit)
-            err = goal - d.qpos[self.pitch_qpos]
-            self._pitch_integral = np.clip(self._pitch_integral + p.pitch_ki * err * h, -p.pitch_i_limit,
-                                           p.pitch_i_limit)
-            d.ctrl[self.pitch_act] = np.clip(goal + self._pitch_integral, -p.pitch_hinge_limit, p.pitch_hinge_limit)
-            mujoco.mj_step(m, d, nstep=k)
-            if track:
-                if d.time >= self._next_mocap - 0.5 * ts:
-                    self._sample_mocap()
-                slip = self.side_slip()
-                c = self.wheel_contacts()
-                self._slip_sum += np.where(c, np.abs(slip), 0.0)
-                self._slip_count += c
-                self._slip_max = np.where(c, np.fmax(self._slip_max, np.abs(slip)), self._slip_max)
-
-    def _update_torque_limits(self) -> None:
-        """The planar bench's DC-motor line on every servo (engine.MujocoRobot._update_torque_limits)."""
+    def _update_pitch(self, h: float) -> None:
+        """Set-points for the next ``h`` seconds: the raised joints' ramp plus the middle lift, with the servo's
+        integral term, within the hinge range."""
         p = self.params
-        w = self.data.qvel[self.servo_dof] / p.no_load_speed
-        ts = p.stall_torque
-        lo = np.clip(-ts * (1.0 + w), -ts, ts)
-        hi = np.clip(ts * (1.0 - w), -ts, ts)
-        lo = np.minimum(lo, hi)
-        self.model.jnt_actfrcrange[self.servo_joints, 0] = lo
-        self.model.jnt_actfrcrange[self.servo_joints, 1] = hi
+        self._update_lift()
+        self._pitch_base = self._pitch_base + self._pitch_rate * h  # ramp of the raised joints' targets
+        goal = np.clip(self._pitch_base + self._pitch_lift, -p.pitch_hinge_limit, p.pitch_hinge_limit)
+        self.data.ctrl[self.pitch_act] = np.clip(self._integrate_pitch(goal, h), -p.pitch_hinge_limit,
+                                                 p.pitch_hinge_limit)
 
     def _update_lift(self) -> None:
         p = self.params
@@ -584,15 +480,12 @@ class HandcartBench:
         """Tail pose from the physics: the tail wheel's axle centre and the frame of the last link."""
         return self._pose(self.tail_site, self.tail_body)
 
-    def _sample_mocap(self) -> None:
+    def _measure_mocap(self) -> np.ndarray:
         sd = np.array([self.mocap_noise] * 3 + [self.mocap_angle_noise] * 3)
         w = np.concatenate([self.true_head(), self.true_tail()])
         w += self.rng.normal(0.0, 1.0, 12) * np.concatenate([sd, sd])
         w[ANGLES] = _wrap(w[ANGLES])
-        self._mocap = w
-        self._next_mocap += self.mocap_period
-        while self._next_mocap <= self.data.time:
-            self._next_mocap += self.mocap_period
+        return w
 
     def mocap_head(self) -> np.ndarray:
         """Latest mocap sample of the head pose (held between the 120 Hz samples), angles wrapped."""
@@ -604,56 +497,20 @@ class HandcartBench:
 
     def joint_angles(self) -> np.ndarray:
         """Encoder reading of phi_bar (yaw joints, then the raised pitch joints), 4096 counts/rev."""
-        q = np.concatenate([self.data.qpos[self.yaw_qpos], self.data.qpos[self.pitch_qpos[self.raised_pitch]]])
-        if self.quantize_encoders:
-            q = np.round(q / ENCODER_RESOLUTION) * ENCODER_RESOLUTION
-        return q
+        return self._encoders(self.true_joint_angles())
 
     def true_joint_angles(self) -> np.ndarray:
         """Exact phi_bar."""
         return np.concatenate([self.data.qpos[self.yaw_qpos], self.data.qpos[self.pitch_qpos[self.raised_pitch]]])
 
-    def pitch_angles(self) -> np.ndarray:
-        """All n-1 pitch joints [rad]."""
-        return self.data.qpos[self.pitch_qpos].copy()
-
-    def side_slip(self) -> np.ndarray:
-        """Side-slip velocity of every axle centre along its axle (the link's y axis) [m/s]."""
-        m, d = self.model, self.data
-        out = np.empty(self.n)
-        vel = np.zeros(6)
-        for i, s in enumerate(self.axle_sites):
-            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, s, vel, 0)
-            out[i] = float(vel[3:] @ d.xmat[self.axle_bodies[i]].reshape(3, 3)[:, 1])
-        return out
-
-    def step_slip(self) -> np.ndarray:
-        """Mean |side-slip| [m/s] per wheel over the last step while it touched the floor (NaN if never)."""
-        with np.errstate(invalid="ignore", divide="ignore"):
-            return np.where(self._slip_count > 0, self._slip_sum / np.maximum(self._slip_count, 1), np.nan)
-
-    def step_slip_max(self) -> np.ndarray:
-        """Largest |side-slip| [m/s] per wheel over the last step while it touched the floor (NaN if never)."""
-        return self._slip_max.copy()
-
-    def wheel_heights(self) -> np.ndarray:
-        """Clearance of every wheel pair above the floor [m] (lowest tyre)."""
-        z = self.data.geom_xpos[self.tyre_geoms][:, :, 2] - self.params.wheel_radius
-        return z.min(axis=1)
+    @staticmethod
+    def _lateral(v: np.ndarray, xmat: np.ndarray) -> float:
+        """Side-slip of :meth:`side_slip`: the axle centre's velocity along its axle (the link's y axis, in 3D)."""
+        return float(v @ xmat.reshape(3, 3)[:, 1])
 
     def _contacts(self):
         d = self.data
         return [(int(d.contact.geom[i][0]), int(d.contact.geom[i][1]), i) for i in range(d.ncon)]
-
-    def wheel_contacts(self) -> np.ndarray:
-        """True where at least one tyre of the pair touches the floor."""
-        hit = np.zeros(2 * self.n, dtype=bool)
-        for a, b, _ in self._contacts():
-            if self.floor_geom in (a, b):
-                s = self._tyre_slot[b if a == self.floor_geom else a]
-                if s >= 0:
-                    hit[s] = True
-        return hit.reshape(self.n, 2).any(axis=1)
 
     def grip_forces(self) -> np.ndarray:
         """Normal contact force [N] between the pipe and the head fork, the tail fork."""
@@ -725,32 +582,9 @@ class HandcartBench:
     def render(self, path: Optional[str] = None, width: int = 640, height: int = 480,
                distance: Optional[float] = None, elevation: float = -18.0, azimuth: float = 60.0,
                lookat: Optional[Sequence[float]] = None) -> np.ndarray:
-        """Offscreen frame aimed at the robot's centre of mass (or at ``lookat``, world [m]); optionally a PNG.
-
-        The GL context is the planar bench's (:mod:`.render`: MUJOCO_GL=egl, or osmesa)."""
-        from .render import _make_renderer, save_png
-
-        if not (16 <= width <= 1280 and 16 <= height <= 960):
-            raise ValueError(f"image size {width}x{height} is out of range: need 16..1280 x 16..960")
-        r = self._renderer
-        if r is None or r.width != width or r.height != height:
-            if r is not None:
-                r.close()
-            r = self._renderer = _make_renderer(self.model, width, height)
-        cam = mujoco.MjvCamera()
-        cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-        if lookat is None:
-            cam.lookat[:] = self.data.subtree_com[self.head_body]
-            cam.lookat[2] = 0.0
-        else:
-            cam.lookat[:] = lookat
-        cam.distance = distance if distance is not None else 1.45
-        cam.elevation, cam.azimuth = elevation, azimuth
-        r.update_scene(self.data, camera=cam)
-        img = r.render().copy()
-        if path is not None:
-            save_png(path, img)
-        return img
+        """Offscreen frame aimed at the robot's centre of mass (or at ``lookat``, world [m]; default distance
+        1.45 m); optionally a PNG. The GL context is the planar bench's (:mod:`.render`: MUJOCO_GL=egl, or osmesa)."""
+        return super().render(path, width, height, 1.45 if distance is None else distance, elevation, azimuth, lookat)
 
     def grip_point(self, end: str = "h") -> np.ndarray:
         """World position of the head ("h") or tail ("t") fork's grip point [m]."""
