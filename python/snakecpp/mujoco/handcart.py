@@ -69,17 +69,15 @@ import numpy as np
 from .lifting import tyre_height_matrix
 from .model import _LINK, _OBJECT, RobotParams, build_mjcf
 from .robot_base import ENCODER_RESOLUTION, PhysicsRobot  # noqa: F401 (hc.ENCODER_RESOLUTION)
-from .runner import _typed
+from .runner import COMMON_ENGINE_KEYS, MOCAP_KEYS, _typed, check_engine_type, grounded_slip, robot_params
+from .runner import sensing_options
 
-#: [engine] keys of the handcart run (all optional).
+#: [engine] keys of the handcart run (all optional): the planar run's common ones and these.
 ENGINE_KEYS = {
-    "type": str, "timestep": float, "seed": int, "settle": float, "lift_angle": float, "friction": float,
-    "link_mass": float, "wheel_mass": float, "wheel_radius": float, "stall_torque": float,
+    **COMMON_ENGINE_KEYS,
     "pitch_hinge_limit": float, "pitch_kp": float, "pitch_kv": float, "tail_feedback": str, "set_down_first": float,
     # "km": [k_m1, k_m2], eq. (17) on MuJoCo (read separately: a list), overriding [control] km
-    "frames_every": float, "frame_width": int, "frame_height": int,
 }
-MOCAP_KEYS = {"rate": float, "noise": float, "angle_noise": float}
 #: Pitch hinge range of the handcart robot [rad]: the raised parts bend 0.55 rad (the planar bench's 0.5 is too small).
 PITCH_HINGE_LIMIT = 1.2
 #: Pitch servo damping [N m s/rad] of the handcart robot (a Position D gain; the planar bench has 1). A raised part is a
@@ -621,18 +619,15 @@ def run_handcart(config_path, out_dir, progress: Optional[Callable[[int, int], N
     engine_table = dict(raw.get("engine", {}))
     km = engine_table.pop("km", None)
     engine = _typed("engine", engine_table, ENGINE_KEYS)
-    if engine.get("type", "mujoco") != "mujoco":
-        raise ValueError(f"[engine] type = {engine['type']!r}: this runner is the mujoco engine")
+    check_engine_type(engine)
     mocap = _typed("mocap", raw.get("mocap", {}), MOCAP_KEYS, strict=False)
     cart = CartParams(**_typed("object", raw.get("object", {}), CART_KEYS))
     tail_feedback = engine.get("tail_feedback", "mocap")
     if tail_feedback not in ("mocap", "model"):
         raise ValueError(f"[engine] tail_feedback = {tail_feedback!r} is not allowed: need \"mocap\" or \"model\"")
-    params = RobotParams(n=cfg.n, link_length=cfg.link_length, joint_limit=cfg.joint_limit,
-                         pitch_hinge_limit=engine.get("pitch_hinge_limit", PITCH_HINGE_LIMIT),
-                         pitch_kv=engine.get("pitch_kv", PITCH_KV),
-                         **{k: engine[k] for k in ("timestep", "lift_angle", "friction", "link_mass", "wheel_mass",
-                                                   "wheel_radius", "stall_torque", "pitch_kp") if k in engine})
+    params = robot_params(cfg, engine, ("pitch_kp",),
+                          pitch_hinge_limit=engine.get("pitch_hinge_limit", PITCH_HINGE_LIMIT),
+                          pitch_kv=engine.get("pitch_kv", PITCH_KV))
     model = cfg.model()
     gains = cfg.gains()
     if km is not None:
@@ -643,8 +638,7 @@ def run_handcart(config_path, out_dir, progress: Optional[Callable[[int, int], N
         gains.validate()
     ctrl = sp.SpatialController(model, gains)
     modes = np.asarray(cfg.modes(), dtype=bool)
-    bench = HandcartBench(cfg, params, cart, seed=engine.get("seed", 0), mocap_rate=mocap.get("rate", 120.0),
-                          mocap_noise=mocap.get("noise", 0.001), mocap_angle_noise=mocap.get("angle_noise", 0.002))
+    bench = HandcartBench(cfg, params, cart, **sensing_options(engine, mocap))
     sdf = engine.get("set_down_first", SET_DOWN_FIRST)
     if not (math.isfinite(sdf) and 0.0 <= sdf <= 0.5):
         raise ValueError(f"[engine] set_down_first = {sdf!r} is out of range: need 0 <= value <= 0.5 s")
@@ -699,9 +693,7 @@ def run_handcart(config_path, out_dir, progress: Optional[Callable[[int, int], N
                 next_frame += fe
             bench.command(u, g)
             bench.step(dt)
-            smax, smean = bench.step_slip_max()[g], bench.step_slip()[g]
-            slip = float(np.nanmax(smax)) if np.isfinite(smax).any() else 0.0
-            slip_mean = float(np.nanmean(smean)) if np.isfinite(smean).any() else 0.0
+            slip, slip_mean = grounded_slip(bench.step_slip_max(), bench.step_slip(), g)
             hts = bench.wheel_heights()
             lift_min = float(hts[~g].min()) if (~g).any() else float("nan")
             cp, force, off = bench.cart_pose(), bench.grip_forces(), bench.grip_offsets()
@@ -750,8 +742,7 @@ def run_handcart(config_path, out_dir, progress: Optional[Callable[[int, int], N
         "timestep": params.timestep, "pitch_hinge_limit": params.pitch_hinge_limit,
         "lift_height_target": params.lift_height, "reach_head": bench.reach_head, "reach_tail": bench.reach_tail,
         "cart": {f.name: getattr(cart, f.name) for f in fields(cart)}, "cart_start": bench.cart_start.tolist(),
-        "mocap": {"rate": 1.0 / bench.mocap_period, "noise": bench.mocap_noise,
-                  "angle_noise": bench.mocap_angle_noise}}, indent=2) + "\n")
+        "mocap": bench.mocap_settings()}, indent=2) + "\n")
     return summary
 
 

@@ -47,13 +47,22 @@ from .lifting import support_margin
 from .loop import CsvLog, MarginLoop
 from .model import ObjectParams, RobotParams
 
-ENGINE_KEYS = {
+#: [engine] keys of every MuJoCo run (the planar one here and the handcart): physics (:func:`robot_params`), the
+#: seed and settle time (:func:`sensing_options`, ``reset``) and PNG frames.
+COMMON_ENGINE_KEYS = {
     "type": str, "timestep": float, "seed": int, "settle": float, "lift_angle": float, "friction": float,
     "link_mass": float, "wheel_mass": float, "wheel_radius": float, "stall_torque": float,
-    "frames_every": float, "frame_width": int, "frame_height": int, "support_margin": float, "lift_hold": float,
+    "frames_every": float, "frame_width": int, "frame_height": int,
+}
+#: [engine] keys of the planar run.
+ENGINE_KEYS = {
+    **COMMON_ENGINE_KEYS, "support_margin": float, "lift_hold": float,
     "frame_camera": str, "support_margin_predict": bool, "pitch_rate": float,
 }
+#: [mocap] keys of the simulated mocap (:func:`sensing_options`).
 MOCAP_KEYS = {"rate": float, "noise": float, "angle_noise": float}
+#: [engine] keys that go into :class:`RobotParams` unchanged (:func:`robot_params`).
+PARAM_KEYS = ("timestep", "lift_angle", "friction", "link_mass", "wheel_mass", "wheel_radius", "stall_torque")
 OBJECT_KEYS = {"radius": float, "mass": float, "height": float, "friction": float, "x": float, "y": float}
 
 
@@ -82,6 +91,33 @@ def _typed(section: str, table: dict, allowed: dict, strict: bool = True) -> dic
             raise ValueError(f"[{section}] {key} = {value!r}: expected a {kind.__name__}")
         out[key] = value
     return out
+
+
+def check_engine_type(engine: dict) -> None:
+    """Refuses an ``[engine] type`` other than "mujoco" (the table from :func:`_typed`)."""
+    if engine.get("type", "mujoco") != "mujoco":
+        raise ValueError(f"[engine] type = {engine['type']!r}: this runner is the mujoco engine")
+
+
+def robot_params(cfg, engine: dict, extra: tuple = (), **fixed) -> RobotParams:
+    """RobotParams of a run: n, link length and joint limit of the config, the :data:`PARAM_KEYS` (and ``extra``
+    keys) given in ``[engine]``, and the ``fixed`` fields."""
+    return RobotParams(n=cfg.n, link_length=cfg.link_length, joint_limit=cfg.joint_limit, **fixed,
+                       **{k: engine[k] for k in PARAM_KEYS + tuple(extra) if k in engine})
+
+
+def sensing_options(engine: dict, mocap: dict) -> dict:
+    """Bench keyword arguments from ``[engine] seed`` and ``[mocap]``: seed, mocap_rate, mocap_noise,
+    mocap_angle_noise (defaults: 0, 120 Hz, 1 mm, 2 mrad)."""
+    return {"seed": engine.get("seed", 0), "mocap_rate": mocap.get("rate", 120.0),
+            "mocap_noise": mocap.get("noise", 0.001), "mocap_angle_noise": mocap.get("angle_noise", 0.002)}
+
+
+def grounded_slip(step_max: np.ndarray, step_mean: np.ndarray, grounded: np.ndarray) -> tuple[float, float]:
+    """(largest, mean) over the grounded wheels of one step's per-wheel slip statistics; 0 where none touched."""
+    smax, smean = step_max[grounded], step_mean[grounded]
+    return (float(np.nanmax(smax)) if np.isfinite(smax).any() else 0.0,
+            float(np.nanmean(smean)) if np.isfinite(smean).any() else 0.0)
 
 
 def body_loop(robot_or_model, head, phi) -> np.ndarray:
@@ -145,14 +181,11 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
     from .. import _core
 
     engine = _typed("engine", _section(cfg, "engine"), ENGINE_KEYS)
-    if engine.get("type", "mujoco") != "mujoco":
-        raise ValueError(f"[engine] type = {engine['type']!r}: this runner is the mujoco engine")
+    check_engine_type(engine)
     mocap = _typed("mocap", _section(cfg, "mocap"), MOCAP_KEYS, strict=False)
     obj_table = _typed("object", _section(cfg, "object"), OBJECT_KEYS)
 
-    params = RobotParams(n=cfg.n, link_length=cfg.link_length, joint_limit=cfg.joint_limit,
-                         **{k: engine[k] for k in ("timestep", "lift_angle", "friction", "link_mass", "wheel_mass",
-                                                   "wheel_radius", "stall_torque") if k in engine})
+    params = robot_params(cfg, engine)
     lift_hold = engine.get("lift_hold", 0.0)
     if not (math.isfinite(lift_hold) and 0.0 <= lift_hold <= 1.0):
         raise ValueError(f"[engine] lift_hold = {lift_hold!r} is out of range: need 0 <= lift_hold <= 1 s")
@@ -177,9 +210,7 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
                 planar, head0, phi0, radius, params.link_half_width + 0.005)
         obj = ObjectParams(**obj_table)
 
-    robot = MujocoRobot(params, obj=obj, seed=engine.get("seed", 0),
-                        mocap_rate=mocap.get("rate", 120.0), mocap_noise=mocap.get("noise", 0.001),
-                        mocap_angle_noise=mocap.get("angle_noise", 0.002))
+    robot = MujocoRobot(params, obj=obj, **sensing_options(engine, mocap))
     robot.reset(head0, phi0, settle=engine.get("settle", 0.3))
     pitch_rate = engine.get("pitch_rate", 0.0)
     if not (math.isfinite(pitch_rate) and 0.0 <= pitch_rate <= 100.0):
@@ -246,12 +277,8 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
             else:
                 robot.set_yaw_velocity(np.asarray(rec.u, dtype=float))
                 robot.step(dt)
-            smax, smean = robot.step_slip_max()[grounded], robot.step_slip()[grounded]
-            slip = float(np.nanmax(smax)) if np.isfinite(smax).any() else 0.0
-            slip_mean = float(np.nanmean(smean)) if np.isfinite(smean).any() else 0.0
-            cmax, cmean = robot.step_contact_slip_max()[grounded], robot.step_contact_slip()[grounded]
-            cslip = float(np.nanmax(cmax)) if np.isfinite(cmax).any() else 0.0
-            cslip_mean = float(np.nanmean(cmean)) if np.isfinite(cmean).any() else 0.0
+            slip, slip_mean = grounded_slip(robot.step_slip_max(), robot.step_slip(), grounded)
+            cslip, cslip_mean = grounded_slip(robot.step_contact_slip_max(), robot.step_contact_slip(), grounded)
             h = robot.wheel_heights()
             lift_min = float(h[~grounded].min()) if (~grounded).any() else float("nan")
             ground_max = float(h[grounded].max())
@@ -281,8 +308,7 @@ def run(cfg, log_path, progress: Optional[Callable[[int, int], None]] = None, ev
         "lift_height_target": params.lift_height,
         "slip_mean": float(np.mean(slip_all)) if slip_all else None,
         "lift_min": float(np.nanmin(lift_all)) if np.isfinite(lift_all).any() else None,
-        "mocap": {"rate": robot.mocap_period and 1.0 / robot.mocap_period, "noise": robot.mocap_noise,
-                  "angle_noise": robot.mocap_angle_noise},
+        "mocap": robot.mocap_settings(),
         "max_abs_phi_true": float(np.abs(robot.true_yaw_angles()).max()),
     }
     if python_loop:
