@@ -262,3 +262,8 @@ def test_signal_stops_safely(tmp_path, sig, cause):
     assert res["cause"] == cause
     assert 20 <= res["steps_done"] < res["steps_planned"]
     assert res["safe_stop"]["confirmed"] == list(range(1, 18))
+    # Every yaw servo's Goal Velocity read back 0 (a stall past the watchdog makes goals read-only and the Sync
+    # Write of zeros is then refused silently: the read-back finds it; watchdog_cleared names who needed it).
+    assert res["safe_stop"]["velocity_confirmed"] == list(range(1, 18, 2))
+    assert res["safe_stop"]["velocity_unconfirmed"] == []
+    assert set(res["safe_stop"]["watchdog_cleared"]) <= set(range(1, 18, 2))
