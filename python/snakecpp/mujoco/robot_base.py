@@ -28,9 +28,9 @@ It fills in three hooks:
 The base then gives ``step`` (physics in chunks up to the next mocap tick), the DC-motor torque line of every
 servo, the 120 Hz mocap schedule, the slip statistics, encoders, wheel heights and floor contacts, and ``render``.
 
-\\warning The hooks run inside the physics loop: ``_update_pitch`` must not read the mocap (the controller's view)
-but the physics, as a servo does, and ``_measure_mocap`` must draw the same number of normals every call, or a
-seed no longer reproduces a run.
+\\warning The hooks run inside the physics loop: ``_update_pitch`` reads the physics (as a servo reads its own
+encoder), never the mocap (the controller's view). ``_measure_mocap`` is the only user of ``self.rng``: any other
+draw from it shifts every later noise sample, and a seeded run no longer matches its earlier logs.
 """
 from __future__ import annotations
 
