@@ -179,6 +179,8 @@ void write_result(const std::string& path, const snakecpp::firmware::LoopResult&
   write_ids(f, r.safe_stop.velocity_unconfirmed);
   std::fprintf(f, ", \"watchdog_cleared\": ");
   write_ids(f, r.safe_stop.watchdog_cleared);
+  std::fprintf(f, ", \"watchdog_expired\": ");
+  write_ids(f, r.safe_stop.watchdog_expired);
   std::fprintf(f, "},\n");
   std::fprintf(f,
                "  \"homing\": {\"enabled\": %s, \"done\": %s, \"steps\": %d, \"duration\": %.4f, \"start_error\": %.6f, "

@@ -298,6 +298,7 @@ TEST(FirmwareLoop, SignalDuringAStallStillZeroesEveryGoalVelocity) {
   // watchdog expired and cleared it once their torque was off.
   const std::vector<int> yaw = {1, 3, 5, 7, 9, 11, 13, 15, 17};
   const SafeStopReport& ss = r.result.safe_stop;
+  EXPECT_EQ(ss.watchdog_expired.size(), 17u);  // every servo heard nothing for 0.2 s
   EXPECT_FALSE(ss.watchdog_cleared.empty());
   for (int id : ss.watchdog_cleared) EXPECT_EQ(id % 2, 1) << "only yaw servos need it: " << id;
   EXPECT_EQ(ss.velocity_confirmed, yaw);
@@ -337,6 +338,7 @@ TEST(FirmwareLoop, SafeStopRetriesALostAcknowledgement) {
   EXPECT_EQ(rep.velocity_confirmed, (std::vector<int>{1, 3, 5, 7, 9, 11, 13, 15}));
   EXPECT_EQ(rep.velocity_unconfirmed, std::vector<int>{17});
   EXPECT_TRUE(rep.watchdog_cleared.empty());
+  EXPECT_TRUE(rep.watchdog_expired.empty());
   for (int id = 1; id <= 16; ++id) {
     EXPECT_FALSE(emu.state(id).torque) << "servo " << id;
     EXPECT_EQ(emu.state(id).goal_velocity, 0) << "servo " << id;

@@ -71,6 +71,9 @@ struct SafeStopReport {
   std::vector<int> velocity_confirmed;    ///< yaw servo IDs whose Goal Velocity read back 0
   std::vector<int> velocity_unconfirmed;  ///< yaw servo IDs whose Goal Velocity could not be confirmed 0
   std::vector<int> watchdog_cleared;      ///< yaw servo IDs with an expired Bus Watchdog, cleared (torque off) to zero the goal
+  /// Servo IDs (torque off acknowledged) whose Bus Watchdog read -1 (expired) at the stop: the loop or the process
+  /// was silent longer than [bus] watchdog, and those servos had ignored every goal since (read before any clearing).
+  std::vector<int> watchdog_expired;
 };
 
 /// The servos of one robot on one bus.
@@ -218,8 +221,8 @@ class JointBus {
   static constexpr int kSafeStopAttempts = 3;
 
   /// The safe stop: one Sync Write with every yaw velocity 0 (pitch goals held), a broadcast Torque Enable = 0,
-  /// then Torque Enable = 0 to each servo with its acknowledgement, then a read-back of every yaw servo's Goal
-  /// Velocity until it is 0 (see below). At most kSafeStopAttempts attempts per servo and step. Never throws.
+  /// then Torque Enable = 0 to each servo with its acknowledgement, one read of each servo's Bus Watchdog
+  /// (watchdog_expired), then a read-back of every yaw servo's Goal Velocity until it is 0 (see below). At most kSafeStopAttempts attempts per servo and step. Never throws.
   ///
   /// Why the read-back: the Sync Write has no reply, and a servo whose Bus Watchdog has expired (the loop stalled
   /// longer than [bus] watchdog, e.g. on a loaded machine) refuses every goal write — its goals are read-only until
@@ -246,6 +249,11 @@ class JointBus {
           // (e.g. CRC Error: the instruction arrived corrupted and was not applied) is retried.
           torque_off[static_cast<std::size_t>(s)] = bus_.write(map_.id(s), xh430::kTorqueEnable, &off, 1).ok();
         (torque_off[static_cast<std::size_t>(s)] ? rep.confirmed : rep.unconfirmed).push_back(map_.id(s));
+      }
+      for (int s = 0; s < map_.joints(); ++s) {
+        std::int32_t w = 0;
+        if (torque_off[static_cast<std::size_t>(s)] && bus_.read(map_.id(s), xh430::item("Bus Watchdog"), &w).ok() && w < 0)
+          rep.watchdog_expired.push_back(map_.id(s));
       }
       for (int i = 0; i < map_.n(); ++i) {
         const int s = JointMap::yaw_index(i);
