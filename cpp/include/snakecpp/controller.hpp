@@ -133,6 +133,29 @@ struct ControlInput {
   int active_limits = 0;            ///< clamped: joint-velocity bounds active in the QP (0 when none binds)
 };
 
+/// The closing step of eq. (9) with the input constraint (20), shared by the planar and the 3D controller:
+/// sets `out.u`, `out.stopped` and `out.status` from `out.u_raw` (which must be sized; `out.u` must be zero).
+/// In order: a non-finite u_raw gives non_finite (and u_raw is zeroed, so that no NaN leaves the controller), a Bt
+/// without full row rank gives singular, |u_raw| > u_lim (u_lim > 0) gives input_limit; otherwise u = u_raw, with
+/// status `limited` if `limited`. `Out` is ControlInput or spatial::SpatialControlInput.
+template <typename Out>
+void apply_input_constraint(Out& out, bool full_row_rank, double u_lim, bool limited) {
+  if (!out.u_raw.allFinite()) {
+    out.stopped = true;
+    out.status = InputStatus::non_finite;
+    out.u_raw.setZero();
+  } else if (!full_row_rank) {
+    out.stopped = true;
+    out.status = InputStatus::singular;
+  } else if (u_lim > 0 && out.u_raw.norm() > u_lim) {
+    out.stopped = true;
+    out.status = InputStatus::input_limit;
+  } else {
+    out.u = out.u_raw;
+    if (limited) out.status = InputStatus::limited;
+  }
+}
+
 class TwoPointController {
  public:
   /// A controller for `model` with the second control point at wheel `wheel`.
@@ -252,20 +275,7 @@ class TwoPointController {
       }
     }
 
-    if (!out.u_raw.allFinite()) {
-      out.stopped = true;
-      out.status = InputStatus::non_finite;
-    } else if (!full_row_rank) {
-      out.stopped = true;
-      out.status = InputStatus::singular;
-    } else if (gains_.u_lim > 0 && out.u_raw.norm() > gains_.u_lim) {
-      out.stopped = true;
-      out.status = InputStatus::input_limit;
-    } else {
-      out.u = out.u_raw;
-      if (limited) out.status = InputStatus::limited;
-    }
-    if (!out.u_raw.allFinite()) out.u_raw.setZero(n);
+    apply_input_constraint(out, full_row_rank, gains_.u_lim, limited);
     return out;
   }
 

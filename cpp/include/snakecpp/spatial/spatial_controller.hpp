@@ -39,7 +39,7 @@
 #include <vector>
 
 #include "snakecpp/angles.hpp"
-#include "snakecpp/controller.hpp"  // InputStatus, to_string(InputStatus)
+#include "snakecpp/controller.hpp"  // InputStatus, to_string(InputStatus), apply_input_constraint
 #include "snakecpp/modes.hpp"       // best_candidate
 #include "snakecpp/spatial/spatial_model.hpp"
 #include "snakecpp/subtask_cost.hpp"
@@ -160,19 +160,7 @@ class SpatialController {
       null_.noalias() -= svd_B_.matrixV().leftCols(rank) * proj_;
       out.u_raw += gains_.kv * null_;
     }
-    if (!out.u_raw.allFinite()) {
-      out.stopped = true;
-      out.status = InputStatus::non_finite;
-      out.u_raw.setZero(nj);
-    } else if (!full_row_rank) {
-      out.stopped = true;
-      out.status = InputStatus::singular;
-    } else if (gains_.u_lim > 0 && out.u_raw.norm() > gains_.u_lim) {
-      out.stopped = true;
-      out.status = InputStatus::input_limit;
-    } else {
-      out.u = out.u_raw;
-    }
+    apply_input_constraint(out, full_row_rank, gains_.u_lim, false);
     return out;
   }
 
