@@ -12,19 +12,11 @@
 #include "snakecpp/kinematic_simulator.hpp"
 #include "snakecpp/mode_selection.hpp"
 #include "snakecpp/modes.hpp"
+#include "paper_setting.hpp"
 
 using namespace snakecpp;
-
-namespace {
-constexpr double kL = 0.0685;
-
-VectorN<double> paper_phi() {
-  const double a = kPi<double> / 6;
-  VectorN<double> phi(9);
-  phi << a, -a, -a, 0, 0, a, a, 0, 0;
-  return phi;
-}
-}  // namespace
+using snakecpp::test::kL;
+using snakecpp::test::paper_phi;
 
 TEST(Controller, EtaMatchesFiniteDifferencesOfTheSubtaskCost) {
   PlanarModeld m(9, kL);

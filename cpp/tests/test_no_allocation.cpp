@@ -10,19 +10,18 @@
 // Counting allocator for this test binary: the step under test must not touch the heap.
 #include "allocation_counter.hpp"
 using snakecpp::test::allocations;
+#include "paper_setting.hpp"
 
 using namespace snakecpp;
 
 TEST(NoAllocation, ControllerStepModeCostAndSimulatorStep) {
-  PlanarModeld m(9, 0.0685);
+  PlanarModeld m(9, test::kL);
   ControllerGains g;
   g.ku << 0.6, 0.8, 0.3;  // every gradient term on
   TwoPointController c(m, 8, g);
   KinematicSimulator sim(m, 4);
   const auto modes = candidate_modes(9, 8, ModeRules{});
-  RobotState s{Vector3<double>(0, 0, kPi<double>), VectorN<double>(9)};
-  const double a = kPi<double> / 6;
-  s.phi << a, -a, -a, 0, 0, a, a, 0, 0;
+  RobotState s{Vector3<double>(0, 0, kPi<double>), test::paper_phi()};
   Vector6<double> w_d = c.regulated(s.head, s.phi), w_d_dot = Vector6<double>::Constant(0.001);
   // Warm up once (first use may size internal buffers), then count.
   c.input(s.head, s.phi, modes[0], w_d, w_d_dot);

@@ -9,12 +9,12 @@
 #include "snakecpp/angles.hpp"
 #include "snakecpp/modes.hpp"
 #include "snakecpp/planar_model.hpp"
+#include "paper_setting.hpp"
 
 using namespace snakecpp;
+using snakecpp::test::kL;
 
 namespace {
-
-constexpr double kL = 0.0685;
 
 VectorN<double> random_phi(int n, std::mt19937& rng, double amp = 0.8) {
   std::uniform_real_distribution<double> d(-amp, amp);

@@ -17,18 +17,13 @@
 // Counting allocator for this test binary: the step under test must not touch the heap.
 #include "allocation_counter.hpp"
 using snakecpp::test::allocations;
+#include "paper_setting.hpp"
 
 using namespace snakecpp;
+using snakecpp::test::kL;
+using snakecpp::test::paper_phi;
 
 namespace {
-constexpr double kL = 0.0685;
-
-VectorN<double> paper_phi() {
-  const double a = kPi<double> / 6;
-  VectorN<double> phi(9);
-  phi << a, -a, -a, 0, 0, a, a, 0, 0;
-  return phi;
-}
 
 // Brute force: the minimiser of 1/2 x'Gx + g'x over every subset S of at most dim constraints taken as
 // equalities, kept if feasible and with non-negative multipliers; the best such point is the optimum.

@@ -10,13 +10,13 @@
 #include "snakecpp/spatial/spatial_loop.hpp"
 #include "snakecpp/spatial/spatial_modes.hpp"
 #include "snakecpp/spatial/spatial_simulator.hpp"
+#include "paper_setting.hpp"
 
 using namespace snakecpp;
+using snakecpp::test::kL;
 using namespace snakecpp::spatial;
 
 namespace {
-
-constexpr double kL = 0.0685;
 
 // The handcart's U-shaped start (examples/handcart.toml).
 JointVector<double> handcart_phi_bar() {

@@ -7,13 +7,13 @@
 
 #include "snakecpp/planar_model.hpp"
 #include "snakecpp/spatial/spatial_model.hpp"
+#include "paper_setting.hpp"
 
 using namespace snakecpp;
+using snakecpp::test::kL;
 using namespace snakecpp::spatial;
 
 namespace {
-
-constexpr double kL = 0.0685;
 
 JointVector<double> random_phi_bar(const SpatialModeld& m, std::mt19937& rng, double amp = 0.6) {
   std::uniform_real_distribution<double> d(-amp, amp);
