@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "snakecpp/angles.hpp"
 #include "snakecpp/config/config.hpp"
 #include "snakecpp/controller.hpp"
 #include "snakecpp/mode_selection.hpp"
@@ -92,7 +93,7 @@ class ControlLoop {
                                      cfg.control.dt, 1, cfg.control.predict_joint_weight,
                                      cfg.control.predict_stop_weight, cfg.control.predict_centre_weight,
                                      cfg.control.predict_error_weight}),
-        target_(target_from(cfg.target, wrapped(controller_.regulated(initial_state().head, initial_state().phi)))),
+        target_(target_from(cfg.target, wrapped_w(controller_.regulated(initial_state().head, initial_state().phi)))),
         steps_per_mode_(std::max(1, static_cast<int>(std::lround(cfg.control.t_sigma / cfg.control.dt)))) {
     if (modes_.empty()) throw std::invalid_argument("modes: no candidate satisfies (i), (ii') and (iii)");
   }
@@ -139,8 +140,8 @@ class ControlLoop {
     Vector6<double> w_d, w_d_dot;
     target_.at(rec_.t, w_d, w_d_dot);
     const ControlInput in = controller_.input(head, phi, modes_[mode_], w_d, w_d_dot);
-    rec_.w = wrapped(controller_.regulated(head, phi));
-    rec_.w_d = wrapped(w_d);
+    rec_.w = wrapped_w(controller_.regulated(head, phi));
+    rec_.w_d = wrapped_w(w_d);
     rec_.error = in.error;
     rec_.phi = phi;
     rec_.u = in.u;
@@ -157,12 +158,6 @@ class ControlLoop {
   }
 
  private:
-  static Vector6<double> wrapped(Vector6<double> w) {
-    w(2) = wrap_angle(w(2));
-    w(5) = wrap_angle(w(5));
-    return w;
-  }
-
   config::Config cfg_;
   PlanarModeld model_;
   std::vector<Grounded> modes_;

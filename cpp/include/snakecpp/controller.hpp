@@ -217,9 +217,7 @@ class TwoPointController {
 
     // Regulation error, angles wrapped.
     const Vector6<double> w = regulated(head, phi);
-    out.error = w_d - w;
-    out.error(2) = wrap_angle(out.error(2));
-    out.error(5) = wrap_angle(out.error(5));
+    out.error = wrapped_w(w_d - w);
     const Vector6<double> r = w_d_dot + gains_.Kp.cwiseProduct(out.error);
     rhs_.noalias() = At_ * r;
 

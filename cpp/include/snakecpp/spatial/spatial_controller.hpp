@@ -139,9 +139,7 @@ class SpatialController {
     out.V_u = V_u_;
 
     const Vector12<double> w = model_.regulated(head, phi_bar);
-    out.error = w_d - w;
-    for (int a = 0; a < 12; ++a)
-      if (a % 6 >= 3) out.error(a) = wrap_angle(out.error(a));
+    out.error = wrapped_w_bar(w_d - w);
     const Vector12<double> r = w_d_dot + gains_.Kp.cwiseProduct(out.error);
     rhs_.noalias() = Abar_ * r;
 
