@@ -389,8 +389,8 @@ def _kinematic_pair(config_name, steps, min_margin=None, control_extra=""):
     with open(path) as f:
         text = f.read()
     if control_extra:
-        assert "[control]\n" in text, config_name
-        text = text.replace("[control]\n", "[control]\n" + control_extra)
+        text = (text.replace("[control]\n", "[control]\n" + control_extra) if "[control]\n" in text
+                else text + "\n[control]\n" + control_extra)
     cfg = snakecpp._core.parse_config(text, path)
     ref = snakecpp._core.ControlLoop(cfg)
     mine = MarginLoop(cfg, min_margin, RobotParams().wheel_track)
@@ -415,6 +415,8 @@ def _kinematic_pair(config_name, steps, min_margin=None, control_extra=""):
     # the weight dropped in the Python loop these two cases differ from step 0)
     ("tracking.toml", "predict_centre_weight = 0.5\n"),
     ("tracking.toml", "predict_error_weight = 1e5\n"),
+    # the selection on a stop: caging stops in its first seconds, so both loops re-select off the t_sigma grid
+    ("caging.toml", "reselect_on_stop = true\n"),
 ])
 def test_margin_loop_without_filter_is_the_cpp_loop(config_name, control_extra):
     # 3 mode selections (t_sigma = 2 s): same modes and inputs step for step, so the Python loop adds nothing but

@@ -55,7 +55,8 @@ def test_hard_joint_limits_config_meets_the_criteria(tmp_path):
 
 def test_heading_reading_paper_gains_pass_the_limit_and_stall(tmp_path):
     """The other reading (the ring target) with the paper's gains: tracks, winds past pi/2, then stalls for good."""
-    s = simulate(ring_variant(tmp_path, "horizon = 0.0\npredict_joint_weight = 0.0\npredict_stop_weight = 0.0"),
+    s = simulate(ring_variant(tmp_path, "horizon = 0.0\npredict_joint_weight = 0.0\npredict_stop_weight = 0.0\n"
+                                        "reselect_on_stop = false"),
                  tmp_path, progress=False)
     log = read_log(tmp_path)
     t, e = log["t"], log.errors

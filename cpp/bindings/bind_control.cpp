@@ -170,7 +170,16 @@ void bind_control(py::module_& m) {
             return self.select(t, s, to_modes(modes, n), target);
           },
           py::arg("t"), py::arg("head"), py::arg("phi"), py::arg("modes"), py::arg("target"), py::arg("n"),
-          "(index, J): the candidate of largest predicted J.");
+          "(index, J): the candidate of largest predicted J.")
+      .def(
+          "select_unstopped",
+          [](PredictiveModeSelector& self, double t, py::handle head, py::handle phi, py::handle modes,
+             const PiecewiseLinearTarget& target, int n) {
+            RobotState s{to_vector<Vector3<double>>(head, "head", 3), to_vector<VectorN<double>>(phi, "phi", n)};
+            return self.select_unstopped(t, s, to_modes(modes, n), target);
+          },
+          py::arg("t"), py::arg("head"), py::arg("phi"), py::arg("modes"), py::arg("target"), py::arg("n"),
+          "(index, J): the candidate of largest J among those eq. (20) does not stop now; (-1, -inf) if none.");
 
   py::class_<KinematicSimulator>(m, "KinematicSimulator", "RK4 integration of the switched model of eq. (4).")
       .def(py::init<const PlanarModeld&, int>(), py::arg("model"), py::arg("substeps") = 4)

@@ -12,6 +12,9 @@ target_link_libraries(test_planar_model PRIVATE Ceres::ceres)   # ceres::Jet ins
 snakecpp_add_test(test_modes test_modes.cpp)
 snakecpp_add_test(test_controller test_controller.cpp)
 target_link_libraries(test_controller PRIVATE snakecpp_config)
+# The selection on a stop (select_unstopped, ControlLoop's reselect_on_stop).
+snakecpp_add_test(test_mode_selection test_mode_selection.cpp)
+target_link_libraries(test_mode_selection PRIVATE snakecpp_config)
 snakecpp_add_test(test_config test_config.cpp)
 target_link_libraries(test_config PRIVATE snakecpp_config)
 snakecpp_add_test(test_no_allocation test_no_allocation.cpp)

@@ -125,7 +125,9 @@ class ControlLoop {
   void reset() { k_ = 0; }
 
   /// One control step from the measured head pose and yaw angles. Selects a mode when k is a multiple of
-  /// round(t_sigma / dt), then evaluates eq. (9) with the input constraint.
+  /// round(t_sigma / dt), then evaluates eq. (9) with the input constraint; with `[control] reselect_on_stop`, a
+  /// step that eq. (20) stops selects again at once among the modes it does not stop (the regular selection
+  /// times stay on the t_sigma grid).
   const StepRecord& step(const Vector3<double>& head, const VectorN<double>& phi) {
     rec_.step = k_;
     rec_.t = k_ * cfg_.control.dt;
@@ -139,7 +141,18 @@ class ControlLoop {
     }
     Vector6<double> w_d, w_d_dot;
     target_.at(rec_.t, w_d, w_d_dot);
-    const ControlInput in = controller_.input(head, phi, modes_[mode_], w_d, w_d_dot);
+    ControlInput in = controller_.input(head, phi, modes_[mode_], w_d, w_d_dot);
+    if (in.stopped && cfg_.control.reselect_on_stop) {
+      // Leave a stop at once (eq. 20 would otherwise hold u = 0 while the target runs away, and the growing error
+      // keeps |u| past u_lim in every mode: the latch). Only modes whose input is within u_lim now compete.
+      const auto [index, J] = selector_.select_unstopped(rec_.t, RobotState{head, phi}, modes_, target_);
+      if (index >= 0) {
+        mode_ = index;
+        J_ = J;
+        rec_.selected = true;
+        in = controller_.input(head, phi, modes_[mode_], w_d, w_d_dot);
+      }
+    }
     rec_.w = wrapped_w(controller_.regulated(head, phi));
     rec_.w_d = wrapped_w(w_d);
     rec_.error = in.error;

@@ -89,6 +89,24 @@ class PredictiveModeSelector {
     return best_candidate(modes, [&](const Grounded& g) { return objective(t, state, g, target); });
   }
 
+  /// The candidate of largest J among those whose input at `state` is not stopped by eq. (20) now: (index, J),
+  /// or (-1, -inf) when every candidate stops. ControlLoop calls it on a stop (`[control] reselect_on_stop`), so
+  /// the robot leaves a stop at once instead of at the next t_sigma, before the target has run away and the
+  /// error has grown the input past u_lim for every mode (the latch of eq. 20).
+  /// \throws std::invalid_argument on an empty candidate set.
+  std::pair<int, double> select_unstopped(double t, const RobotState& state, const std::vector<Grounded>& modes,
+                                          const PiecewiseLinearTarget& target) {
+    Vector6<double> w_d, w_d_dot;
+    target.at(t, w_d, w_d_dot);
+    const auto best = best_candidate(modes, [&](const Grounded& g) {
+      if (controller_.input(state.head, state.phi, g, w_d, w_d_dot).stopped)
+        return -std::numeric_limits<double>::infinity();
+      return objective(t, state, g, target);
+    });
+    if (!(best.second > -std::numeric_limits<double>::infinity())) return {-1, best.second};
+    return best;
+  }
+
  private:
   TwoPointController controller_;
   KinematicSimulator sim_;

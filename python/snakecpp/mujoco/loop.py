@@ -38,7 +38,7 @@ _GAIN_KEYS = ("Kp", "kv", "ku", "km", "c_phi", "u_lim", "redundancy", "scale_red
 #: Every [control] key of config.hpp this loop knows (mirrors or refuses); a key added to the C++ loop later is
 #: refused rather than silently ignored.
 _KNOWN_KEYS = set(_GAIN_KEYS) | {"wheel", "dt", "t_sigma", "horizon", "predict_joint_weight", "predict_stop_weight",
-                                  "predict_centre_weight", "predict_error_weight", "duration"}
+                                  "predict_centre_weight", "predict_error_weight", "duration", "reselect_on_stop"}
 
 
 @dataclass
@@ -104,6 +104,8 @@ class MarginLoop:
             centre_weight=float(control.get("predict_centre_weight", 0.0)),
             error_weight=float(control.get("predict_error_weight", 0.0)), **gains)
         self.steps_per_mode = max(1, int(round(cfg.t_sigma / cfg.dt)))
+        #: on a stop by eq. (20), select again at once among the allowed modes it does not stop (ControlLoop)
+        self.reselect_on_stop = bool(control.get("reselect_on_stop", False))
         self.min_margin = None if min_margin is None else float(min_margin)  #: None: no filter
         self.fallback_band = float(fallback_band)
         self.track, self.link_mass, self.wheel_mass = float(track), float(link_mass), float(wheel_mass)
@@ -181,6 +183,14 @@ class MarginLoop:
         w_d, w_d_dot = self.target.at(t)
         g = self.modes[self.mode]
         ev = self.controller.evaluate(head, phi, g, w_d, w_d_dot)
+        if ev["stopped"] and self.reselect_on_stop:
+            idx = self.allowed(phi, t, head)
+            j, J = self.selector.select_unstopped(t, head, phi, self.modes[idx], self.target, self.n)
+            if j >= 0:
+                self.mode, self.J = int(idx[j]), float(J)
+                rec.selected = True
+                g = self.modes[self.mode]
+                ev = self.controller.evaluate(head, phi, g, w_d, w_d_dot)
         rec.w = _wrapped(self.controller.regulated(head, phi))
         rec.w_d = _wrapped(w_d)
         rec.error = np.asarray(ev["error"], dtype=float)

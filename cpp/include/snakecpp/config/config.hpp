@@ -56,6 +56,7 @@ struct Control {
   double limit_gain = 5.0;                         ///< clamped: approach rate to the limit k_lim [1/s], k_lim dt <= 1
   double predict_centre_weight = 0.0;              ///< predictive J: weight of sum phi^2 at the horizon end
   double predict_error_weight = 0.0;               ///< predictive J: weight of the largest predicted position error [m]
+  bool reselect_on_stop = false;                   ///< on a stop by eq. (20), select at once among the modes not stopped
   double duration = -1;                            ///< experiment length [s]; -1: the target's last time
 };
 
@@ -226,6 +227,7 @@ inline Config parse(const std::string& text, const std::string& source = "") {
     c.limit_gain = r.number("limit_gain", 5.0, Range::positive());
     c.predict_centre_weight = r.number("predict_centre_weight", 0.0, Range::non_negative());
     c.predict_error_weight = r.number("predict_error_weight", 0.0, Range::non_negative());
+    c.reselect_on_stop = r.boolean("reselect_on_stop", false);
     c.duration = r.number("duration", -1, Range::any());
     if (c.duration != -1 && !(c.duration > 0)) r.fail("[control] duration must be > 0 (or absent)");
     r.finish();

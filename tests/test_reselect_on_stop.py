@@ -1,0 +1,50 @@
+"""[control] reselect_on_stop: a step stopped by eq. (20) selects again at once among the modes it does not stop.
+
+Without it, eq. (20) holds u = 0 while the target moves on; the growing error keeps |u| past u_lim in every mode,
+so the robot never moves again (the latch). The target below is one of bench/robustness.py's random targets
+(seed 1, number 0): reachable as a pose, with a large turn on the way.
+"""
+import numpy as np
+
+from snakecpp.experiment import simulate
+from snakecpp.logs import read_log
+
+from conftest import EXAMPLES
+
+RANDOM_TARGET_0 = ("[target]\ntype = \"linear\"\nt_end = 120.0\nw_e = [0.009457299760205373, 0.3603709570607483, "
+                   "-1.1179055465305456, -1.0569703118405809, 0.8605921513130079, 0.09881376047136808]\n")
+
+
+def variant(tmp_path, name: str, control: str, target: str = RANDOM_TARGET_0):
+    path = tmp_path / f"{name}.toml"
+    path.write_text(f'include = ["{EXAMPLES / "tracking.toml"}"]\n[control]\n{control}\n{target}')
+    return simulate(path, tmp_path / name, progress=False), read_log(tmp_path / name)
+
+
+def test_without_reselection_the_stop_latches(tmp_path):
+    s, log = variant(tmp_path, "latched", "reselect_on_stop = false")
+    stopped = log["stopped"] > 0
+    # measured: first stop at 44.9 s, moving again for 1.5 s after the selection at 46 s, stopped for good from 48.2 s
+    assert stopped.any() and stopped[-1]
+    assert log["t"][~stopped][-1] < 60.0
+    assert s["fraction_stopped"] > 0.3                   # measured 62 %
+    assert s["max_position_error_after_settle"] > 0.1   # the target runs away (measured 0.54 m)
+
+
+def test_reselection_leaves_every_stop_and_keeps_tracking(tmp_path):
+    s, log = variant(tmp_path, "reselect", "reselect_on_stop = true")
+    assert s["steps_stopped"] == 0                       # every step that eq. (20) would stop ran another mode
+    assert s["max_position_error_after_settle"] < 0.01   # measured 6.9 mm
+    assert s["max_orientation_error_after_settle"] < 0.02
+    # the extra selections are marked in the log, off the t_sigma grid
+    off_grid = log["selected"].astype(bool) & (np.round(log["t"] / 2.0, 6) % 1 != 0)
+    assert off_grid.sum() > 0
+
+
+def test_reselection_changes_nothing_when_nothing_stops(tmp_path):
+    """Section V never trips eq. (20): the run with the option is the run without it, step for step."""
+    a, la = variant(tmp_path, "off", "reselect_on_stop = false", target="")
+    b, lb = variant(tmp_path, "on", "reselect_on_stop = true", target="")
+    assert a["steps_stopped"] == b["steps_stopped"] == 0
+    np.testing.assert_array_equal(la.phi, lb.phi)
+    np.testing.assert_array_equal(la["mode"], lb["mode"])
