@@ -1,7 +1,9 @@
 """Section V and VI-A on the MuJoCo bench, side by side with the kinematic engine (slow: minutes).
 
-The bounds are the measured values of docs/mujoco.md with a margin; what is asserted is what the bench must show
-while the controller is healthy (before the kinematic run itself breaks the joint limit, see DESIGN.md).
+The bounds are the measured values of docs/mujoco.md with a margin. Section V is the tail-ward reading of the paper's
+angles (examples/tracking*.toml since commit 5e94466; the heading reading is examples/tracking_ring.toml): its
+kinematic runs meet issue 2's criteria, and on MuJoCo what is asserted is what the bench shows: tracking in the
+first 50 s, the joints within the limit, and where the run is lost, how (eq. (20) latching after a slip burst).
 """
 import math
 from pathlib import Path
@@ -31,51 +33,68 @@ def _run_both(config, tmp_path):
 
 
 def test_section_v_paper_config_on_mujoco(tmp_path):
-    # The paper's settings (t_p = t_k): healthy until the kinematic run passes the joint limit at 16.75 s.
+    # The paper's settings (t_p = t_k) on Section V read tail-ward (examples/tracking_paper.toml since 5e94466).
+    # Measured (docs/mujoco.md, bench/mujoco_report.py, seed 0; seed 1 in brackets): kinematic 0.1 mm, max |phi|
+    # 1.11 rad, no stop; MuJoCo 9.4 (8.7) mm max / 1.58 (1.60) mm rms from 5 to 50 s, max |phi| 1.30 (1.13) rad,
+    # then a slip burst at 50-56 s, eq. (20) latches at 56.4 (61.45) s and the robot stands still to the end:
+    # 53 (12) % of the steps stopped, 297 (212) mm error at the end.
     kin, mj, lk, lm = _run_both(EXAMPLES / "tracking_paper.toml", tmp_path)
-    assert mj["engine"] == "mujoco" and mj["steps"] == kin["steps"] == len(lm)
+    assert mj["engine"] == "mujoco" and mj["steps"] == kin["steps"] == len(lm) == 2400
     assert set(lk.columns) - {"x_com", "y_com"} <= set(lm.columns)
     for c in ("slip", "slip_mean", "lift_min", "ground_max", "support_margin", "x_true", "y_true", "theta_true"):
         assert c in lm
     t = lm["t"]
-    over = (np.abs(lk.phi) > kin["joint_limit"]).any(axis=1)
-    t_ok = lk["t"][over][0] if over.any() else t[-1]
-    assert t_ok > 10.0  # the kinematic run is healthy this long (16.75 s measured)
-    window = (t >= 5.0) & (t < t_ok - 1.0)
+    limit = kin["joint_limit"]
+    # Ideal kinematics meets issue 2's criteria on this reading (tests/test_paper_experiment.py has the details).
+    assert kin["max_position_error_after_settle"] < 1e-3
+    assert kin["max_abs_phi"] < limit and kin["fraction_stopped"] == 0.0
+    window = (t >= 5.0) & (t < 50.0)
     e = lm.errors[window][:, [0, 1, 3, 4]]
-    # Measured (docs/mujoco.md): max 15 mm, rms 1.6 mm up to 17 s; the kinematic engine: < 1 mm.
     assert np.abs(e).max() < 0.025
     assert np.sqrt(np.mean(e ** 2)) < 0.005
-    assert np.abs(lk.errors[window][:, [0, 1, 3, 4]]).max() < 0.002
-    # Slip in steady steps is sub-mm/s; mode switches give short peaks (tens of mm/s).
+    assert not lm["stopped"][window].any()
+    # Slip in steady steps is sub-mm/s (0.34 mm/s median); mode switches give short peaks (tens of mm/s).
     assert np.median(lm["slip_mean"][window]) < 1e-3
-    # The mocap noise reaches the controller: logged head minus physics head ~ 1 mm rms.
+    # The mocap noise reaches the controller: logged head minus physics head ~ 1 mm rms (0.99 mm).
     noise = np.concatenate([lm["x_h"] - lm["x_true"], lm["y_h"] - lm["y_true"]])
     assert 0.5e-3 < np.std(noise) < 1.5e-3
-    # Lifted wheels are up in most steps of the window (mode switches take a step or two).
-    lifted_ok = lm["lift_min"][window] > 2e-3
-    assert lifted_ok.mean() > 0.8
-    # Past the joint limit the yaw stop of the body holds: the joints never pass the hinge range.
-    assert lm.phi.max() < 2.6 + 0.05 and lm.phi.min() > -2.6 - 0.05
+    # Lifted wheels are up in the steps of the window (99 %; mode switches take a step or two).
+    assert (lm["lift_min"][window] > 2e-3).mean() > 0.9
+    # On this reading the joints stay within the controller's limit on MuJoCo too, over the whole run.
+    assert np.abs(lm.phi).max() < limit
+    # The documented failure (docs/mujoco.md, "What the physics changes", point 1): the paper's loop has no way out
+    # of eq. (20), so after the burst it stays stopped while the target moves on. If this starts failing, the
+    # controller has changed: measure again and update docs/mujoco.md with this test.
+    assert lm["stopped"][t >= 110.0].all()
+    assert np.abs(lm.errors[-1][[0, 1, 3, 4]]).max() > 0.1
 
 
 def test_section_v_default_config_on_mujoco(tmp_path):
-    # examples/tracking.toml (predictive mode selection): measured (docs/mujoco.md, bench/mujoco_report.py) on
-    # MuJoCo 12.5 / 1.9 mm max / rms position error from 5 s until the kinematic run passes the joint limit
-    # (35.65 s), 7.9 mm rms over the whole run after 5 s, 2 % of the steps stopped; kinematic 0.3 / 0.05 mm.
+    # examples/tracking.toml (predictive selection, reselect_on_stop) on Section V read tail-ward. Measured
+    # (docs/mujoco.md, bench/mujoco_report.py, seed 0; seeds 1-3 in brackets): kinematic 0.03 mm, max |phi| 0.92
+    # rad, no stop; MuJoCo 19.4 (11.5, 11.0, 10.3) mm max / 3.28 (2.04, 1.70, 1.77) mm rms from 5 to 50 s with no
+    # stop; slip bursts after 70 s; the first stop at 95.7 (110.75, 112.25, none) s, and from 100 s eq. (20) holds
+    # for good: no candidate is within u_lim any more, so reselect_on_stop has nothing to select (155 mm at the end;
+    # 115, 84, 2.2 mm). max |phi| 1.27 (1.17, 1.77, 0.98) rad: seed 2 passes pi/2 for 157 steps.
     kin, mj, lk, lm = _run_both(EXAMPLES / "tracking.toml", tmp_path)
-    assert mj["steps"] == kin["steps"] == len(lm)
+    assert mj["steps"] == kin["steps"] == len(lm) == 2400
     t = lm["t"]
-    over = (np.abs(lk.phi) > kin["joint_limit"]).any(axis=1)
-    t_ok = lk["t"][over][0] if over.any() else t[-1]
-    window = (t >= 5.0) & (t < t_ok)
-    assert window.sum() > 100
+    limit = kin["joint_limit"]
+    assert kin["max_position_error_after_settle"] < 1e-3
+    assert kin["max_abs_phi"] < limit and kin["fraction_stopped"] == 0.0
+    window = (t >= 5.0) & (t < 50.0)
     e = lm.errors[:, [0, 1, 3, 4]]
     assert np.abs(e[window]).max() < 0.025
     assert np.sqrt(np.mean(e[window] ** 2)) < 0.005
-    assert np.sqrt(np.mean(e[t >= 5.0] ** 2)) < 0.015
-    assert mj["fraction_stopped"] < 0.05
-    assert np.median(lm["slip_mean"][window]) < 1e-3  # measured 0.30 mm/s
+    assert np.median(lm["slip_mean"][window]) < 1e-3  # measured 0.45 mm/s
+    # reselect_on_stop leaves the early stops (without it this seed first stopped at 41.25 s and stood still from
+    # 96 s, docs/mujoco.md): no stop before 90 s.
+    assert not lm["stopped"][t < 90.0].any()
+    assert np.abs(lm.phi).max() < limit
+    # The documented failure (docs/mujoco.md, "What the physics changes", point 1): after the bursts no mode is
+    # within u_lim and the robot stands still to the end. If this starts failing, measure again and update the docs.
+    assert lm["stopped"][t >= 100.0].all()
+    assert np.abs(e[-1]).max() > 0.1
 
 
 def test_section_vi_a_caging_transport_on_mujoco(tmp_path):
@@ -85,7 +104,7 @@ def test_section_vi_a_caging_transport_on_mujoco(tmp_path):
     assert {"x_obj", "y_obj", "caged"} <= set(lm.columns)
     report = __import__("json").loads((tmp_path / "mujoco" / "mujoco.json").read_text())
     # Measured: caged in every step; carried 0.27 m towards -x (the target moves the body 0.4 m); max position
-    # error 22.5 mm (kinematic engine 13.9 mm), with the input constraint active in about 30 % of the steps in both.
+    # error 22.5 mm (kinematic engine 13.6 mm), with the input constraint active in about 30 % of the steps in both.
     assert lm["caged"].mean() > 0.99
     start, end = report["object"]["start"], report["object"]["end"]
     assert start[0] - end[0] > 0.15
