@@ -15,22 +15,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._core import PlanarModel
 
 
 def body_outline(head, phi, link_length: float) -> tuple[np.ndarray, np.ndarray]:
-    """The chain at one instant (DESIGN.md's geometry): the polyline head tip -> yaw joints -> tail wheel, and the
-    n wheel axles. Each unit (two links, pitch joint at 0) is straight from its yaw joint through its wheel, so
-    the polyline through the yaw joints and the tail wheel is the whole centre line."""
-    wheels = PlanarModel(len(phi), link_length).wheel_poses(np.asarray(head, float), np.asarray(phi, float))
-    joints = wheels[:, :2] + link_length * np.c_[np.cos(wheels[:, 2]), np.sin(wheels[:, 2])]
-    return np.vstack([np.asarray(head[:2], float), joints, wheels[-1:, :2]]), wheels[:, :2]
+    """The chain at one instant: the polyline head tip -> yaw joints -> tail wheel (one step of `outlines`), and the
+    n wheel axles: wheel i < n - 1 halfway between yaw joints i and i + 1, the tail wheel at the rear end."""
+    line = outlines(head[0], head[1], head[2], phi, link_length)[0]
+    return line, np.vstack([0.5 * (line[1:-2] + line[2:-1]), line[-1:]])
 
 
 def outlines(x_h, y_h, theta_h, phi: np.ndarray, link_length: float) -> np.ndarray:
     """body_outline for every step of a log at once, (steps, n + 2, 2), in plain NumPy: yaw joint 0 is l behind the
     tip along theta_h, yaw joint i + 1 is 2 l behind yaw joint i along theta_i = theta_h + sum_{j<=i} phi_j, and the
-    tail wheel is l behind the last yaw joint (DESIGN.md; tested against PlanarModel.wheel_poses)."""
+    tail wheel is l behind the last yaw joint (DESIGN.md). Each unit (two links, pitch joint at 0) is straight from
+    its yaw joint through its wheel, so this polyline is the whole centre line (tested against PlanarModel)."""
     phi = np.atleast_2d(np.asarray(phi, float))
     theta = np.asarray(theta_h, float).reshape(-1, 1) + np.cumsum(phi, axis=1)            # (K, n)
     back = -link_length * np.stack([np.cos(theta), np.sin(theta)], axis=-1)                 # l behind, per unit
