@@ -15,6 +15,8 @@ target_link_libraries(test_controller PRIVATE snakecpp_config)
 # The selection on a stop (select_unstopped, ControlLoop's reselect_on_stop).
 snakecpp_add_test(test_mode_selection test_mode_selection.cpp)
 target_link_libraries(test_mode_selection PRIVATE snakecpp_config)
+# The smallest eigenvalue of the Gram matrix (min s(Bt) of V_m) against Eigen's eigen-solver.
+snakecpp_add_test(test_min_eigenvalue test_min_eigenvalue.cpp)
 snakecpp_add_test(test_config test_config.cpp)
 target_link_libraries(test_config PRIVATE snakecpp_config)
 snakecpp_add_test(test_no_allocation test_no_allocation.cpp)

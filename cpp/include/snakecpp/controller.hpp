@@ -24,10 +24,12 @@
 ///
 /// How it is computed (fast path, k_{u,3} = 0 or k_v = 0): with G = Bt Bt^T (n_sigma + 3 square),
 /// Bt^+ = Bt^T G^-1 and I - Bt^+ Bt = I - Bt^T G^-1 Bt (one Cholesky factorisation); min s(Bt) = sqrt(min eig G)
-/// (eigenvalues only); V_{u,2} = det(At^T At) and its gradient from d det / dAt = 2 At adj(At^T At) contracted
-/// with the sparse dAt/dphi_m, built from prefix sums of cos/sin of the headings (no matrix derivatives).
-/// With k_{u,3} > 0, or when G is numerically singular (min s(Bt) < 1e-7 max s(Bt)), one SVD of Bt and one of At
-/// are used instead, as the first version did. Both paths agree to rounding (tests/test_prediction_speed.cpp).
+/// (only the smallest eigenvalue, by tridiagonalisation and Laguerre's iteration: min_eigenvalue.hpp);
+/// V_{u,2} = det(At^T At) and its gradient from d det / dAt = 2 At adj(At^T At) contracted with the sparse
+/// dAt/dphi_m, built from prefix sums of cos/sin of the headings (no matrix derivatives).
+/// When G is numerically singular (lambda_min(G) <= 1e-14 trace G), one SVD of Bt gives the pseudo-inverse and
+/// min s(Bt) (the At terms as above); with k_{u,3} > 0 and eta, an SVD of At and the model's derivative matrices
+/// too, as the first version did. Both paths agree to rounding (cpp/tests/test_redundancy.cpp).
 ///
 /// The controller owns its workspace: after construction, `input()` and `mode_cost()` do not allocate.
 /// A controller object is therefore not safe to share between threads.
@@ -48,6 +50,7 @@
 #include <vector>
 
 #include "snakecpp/angles.hpp"
+#include "snakecpp/min_eigenvalue.hpp"
 #include "snakecpp/modes.hpp"
 #include "snakecpp/planar_model.hpp"
 #include "snakecpp/redundancy.hpp"
@@ -175,7 +178,6 @@ class TwoPointController {
     svd_B_ = Eigen::JacobiSVD<MatrixBn<double>>(rows, n, Eigen::ComputeThinU | Eigen::ComputeThinV);
     svd_A_ = Eigen::JacobiSVD<MatrixAd>(n + 3, 6, Eigen::ComputeThinU | Eigen::ComputeThinV);
     llt_G_ = Eigen::LLT<MatrixG>(rows);
-    eig_G_ = Eigen::SelfAdjointEigenSolver<MatrixG>(rows);
     qr_BT_ = Eigen::HouseholderQR<MatrixBT>(n, rows);
   }
 
@@ -297,11 +299,9 @@ class TwoPointController {
     if (gains_.km(1) != 0) {
       // A Bt with more rows than columns is rank deficient in its rows: its (n_sigma+3)-th singular value is 0.
       if (Bt_.rows() > Bt_.cols()) return v;
-      G_.noalias() = Bt_ * Bt_.transpose();
-      eig_G_.compute(G_, Eigen::EigenvaluesOnly);
-      const double lmin = eig_G_.eigenvalues()(0), lmax = eig_G_.eigenvalues()(G_.rows() - 1);
-      if (lmin > kGramRankRatio * lmax) {
-        v += gains_.km(1) * std::sqrt(lmin);
+      gram_of_Bt();
+      if (lmin_G_.compute(G_) && lmin_G_.value() > kGramRankRatio * G_.trace()) {
+        v += gains_.km(1) * std::sqrt(lmin_G_.value());
       } else {
         // Too close to rank loss for the Gram matrix to resolve: the SVD of Bt itself.
         svd_B_values_.compute(Bt_);
@@ -320,9 +320,13 @@ class TwoPointController {
   }
 
  private:
-  /// Below this ratio of the smallest to the largest eigenvalue of G = Bt Bt^T (i.e. s_min / s_max < 1e-7) the
-  /// Gram matrix no longer resolves the smallest singular value and the SVD path is taken.
+  /// Below this ratio of the smallest eigenvalue of G = Bt Bt^T to its trace (s_min / s_max < 1e-7 or a little
+  /// more: trace G lies between lambda_max and m lambda_max) the Gram matrix no longer resolves the smallest
+  /// singular value and the SVD path is taken.
   static constexpr double kGramRankRatio = 1e-14;
+
+  /// G_ = Bt_ Bt_^T, as a coefficient-wise product (for these sizes faster than Eigen's blocked product).
+  void gram_of_Bt() { G_.noalias() = Bt_.lazyProduct(Bt_.transpose()); }
 
   double v_m() const {
     double v = 0;
@@ -333,7 +337,7 @@ class TwoPointController {
 
   /// Smallest singular value of At_ from the eigenvalues of At^T At (6 x 6).
   double s_min_At() {
-    M6_.noalias() = At_.transpose() * At_;
+    M6_.noalias() = At_.transpose().lazyProduct(At_);
     eig6_.compute(M6_, Eigen::EigenvaluesOnly);
     return std::sqrt(std::max(0.0, eig6_.eigenvalues()(0)));
   }
@@ -347,22 +351,29 @@ class TwoPointController {
     model_.two_point_matrices(head, phi, grounded, wheel_, At_, Bt_);
     const int rows = static_cast<int>(Bt_.rows());
     if (rows > n) return false;
-    G_.noalias() = Bt_ * Bt_.transpose();
-    eig_G_.compute(G_, Eigen::EigenvaluesOnly);
-    const double lmin = eig_G_.eigenvalues()(0), lmax = eig_G_.eigenvalues()(rows - 1);
-    if (!(lmin > kGramRankRatio * lmax)) return false;
+    gram_of_Bt();
+    if (!lmin_G_.compute(G_) || !(lmin_G_.value() > kGramRankRatio * G_.trace())) return false;
     llt_G_.compute(G_);
     if (llt_G_.info() != Eigen::Success) return false;
-    s_min_B_ = std::sqrt(lmin);
+    s_min_B_ = std::sqrt(lmin_G_.value());
     s_min_A_ = want_sA ? s_min_At() : std::numeric_limits<double>::quiet_NaN();
 
+    // V_{u,1} + V_{u,2} (and their gradient), then V_{u,3} = det(Bt Bt^T) = det(G) from the Cholesky factor.
+    V_u_ = subtask_cost_of_At(head, phi, grounded, want_eta);
+    if (gains_.ku(2) != 0) V_u_ += gains_.ku(2) * llt_G_.matrixLLT().diagonal().array().square().prod();
+    return true;
+  }
+
+  /// V_{u,1} + V_{u,2} of eq. (12) for the At_ in the workspace and, if `want_eta`, their gradient into eta_
+  /// (analytic: the joint-limit term, and d det(At^T At) / dphi from 2 At adj(At^T At), add_det_gram_gradient).
+  /// Needs no SVD, whatever the rank of Bt.
+  double subtask_cost_of_At(const Vector3<double>& head, const VectorN<double>& phi, const Grounded& grounded,
+                            bool want_eta) {
     const auto& k = gains_.ku;
-    V_u_ = k(0) * joint_limit_cost<double>(phi, gains_.c_phi, want_eta ? &eta_ : nullptr);
+    double v = k(0) * joint_limit_cost<double>(phi, gains_.c_phi, want_eta ? &eta_ : nullptr);
     if (want_eta) eta_ *= k(0);
-    // V_{u,3} = det(Bt Bt^T) = prod of the eigenvalues of G.
-    if (k(2) != 0) V_u_ += k(2) * eig_G_.eigenvalues().prod();
     if (k(1) != 0) {
-      M6_.noalias() = At_.transpose() * At_;
+      M6_.noalias() = At_.transpose().lazyProduct(At_);
       llt6_.compute(M6_);
       double det = 0;
       bool adj_ok = false;
@@ -390,10 +401,10 @@ class TwoPointController {
         }
         adj_ = eig6_.eigenvectors() * p.asDiagonal() * eig6_.eigenvectors().transpose();
       }
-      V_u_ += k(1) * det;
+      v += k(1) * det;
       if (want_eta) add_det_gram_gradient(head, phi, grounded, k(1));
     }
-    return true;
+    return v;
   }
 
   /// eta += weight * d det(At^T At) / dphi, with W = d det / dAt = 2 At adj(At^T At) contracted with the
@@ -403,7 +414,8 @@ class TwoPointController {
     const int n = model_.n();
     const double l = model_.link_length();
     const int ns = static_cast<int>(At_.rows()) - 3;
-    W_.noalias() = 2.0 * At_ * adj_;
+    W_.noalias() = At_.lazyProduct(adj_);
+    W_ *= 2.0;
     // Headings, their cos / sin and prefix sums PC[m] = sum_{j<m} cos th_j, PS[m] = sum_{j<m} sin th_j.
     double t = head(2);
     PC_.resize(n + 1);
@@ -444,27 +456,35 @@ class TwoPointController {
     }
   }
 
-  /// The first version's evaluation: one SVD of Bt and of At, derivatives from the model. Fills At_, Bt_,
-  /// svd_B_, s_min_*, V_u_ and (if `with_derivatives`) eta_.
+  /// The SVD evaluation, for a Bt of any rank: one SVD of Bt gives the pseudo-inverse of eq. (9) and min s(Bt).
+  /// V_{u,1} and V_{u,2} come from subtask_cost_of_At as on the fast path; only the gradient of V_{u,3}
+  /// (k_{u,3} > 0 with `with_derivatives`) takes the first version's way: an SVD of At too and the model's
+  /// derivative matrices. Fills At_, Bt_, svd_B_, s_min_B_, s_min_A_ (NaN unless k_{m,1} > 0 or that way), V_u_
+  /// and (if `with_derivatives`) eta_.
   void evaluate_svd(const Vector3<double>& head, const VectorN<double>& phi, const Grounded& grounded,
                     bool with_derivatives) {
     const int n = model_.n();
     const auto& k = gains_.ku;
-    const bool need_d = with_derivatives && (k(1) > 0 || k(2) > 0);
-    model_.two_point_matrices(head, phi, grounded, wheel_, At_, Bt_, need_d ? derivatives_.get() : nullptr);
+    const bool first_version = with_derivatives && k(2) > 0;
+    model_.two_point_matrices(head, phi, grounded, wheel_, At_, Bt_, first_version ? derivatives_.get() : nullptr);
     svd_B_.compute(Bt_, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const auto& sB = svd_B_.singularValues();
+    s_min_B_ = Bt_.rows() > Bt_.cols() ? 0.0 : sB(sB.size() - 1);
+    const bool B_has_full_size = Bt_.rows() <= Bt_.cols();
+    if (!first_version) {
+      s_min_A_ = gains_.km(0) > 0 ? s_min_At() : std::numeric_limits<double>::quiet_NaN();
+      V_u_ = subtask_cost_of_At(head, phi, grounded, with_derivatives);
+      if (k(2) != 0 && B_has_full_size) V_u_ += k(2) * det_gram(sB);
+      return;
+    }
     At_dyn_ = At_;
     svd_A_.compute(At_dyn_, Eigen::ComputeThinU | Eigen::ComputeThinV);
-    const auto& sB = svd_B_.singularValues();
     const auto& sA = svd_A_.singularValues();
     s_min_A_ = sA(sA.size() - 1);
-    s_min_B_ = Bt_.rows() > Bt_.cols() ? 0.0 : sB(sB.size() - 1);
     double v = k(0) * joint_limit_cost<double>(phi, gains_.c_phi, &eta_);
     eta_ *= k(0);
-    const bool B_has_full_size = Bt_.rows() <= Bt_.cols();
     v += k(1) * det_gram(sA) + k(2) * (B_has_full_size ? det_gram(sB) : 0.0);
     V_u_ = v;
-    if (!with_derivatives) return;
     if (k(1) > 0) {
       det_gram_coefficients(sA, c6_);
       const auto& U = svd_A_.matrixU();
@@ -573,7 +593,7 @@ class TwoPointController {
   Eigen::JacobiSVD<MatrixBn<double>> svd_B_values_;
   MatrixG G_;
   Eigen::LLT<MatrixG> llt_G_;
-  Eigen::SelfAdjointEigenSolver<MatrixG> eig_G_;
+  SymmetricMinEigenvalue<double, kMaxTwoPointRows> lmin_G_;
   Matrix6<double> M6_, adj_;
   Eigen::LLT<Matrix6<double>> llt6_;
   Eigen::SelfAdjointEigenSolver<Matrix6<double>> eig6_;
