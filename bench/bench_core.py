@@ -2,7 +2,8 @@
 
     python bench/bench_core.py [--config examples/tracking_paper.toml] [--out bench/results_core.json]
 
-Times: one controller step (eq. 9 + 20), one mode selection over all candidates (eq. 17), one predictive selection
+Times: one controller step (eq. 9 + 20) at one state and along the whole run (every call of the experiment in C++,
+every 10th of the same calls in NumPy), one mode selection over all candidates (eq. 17), one predictive selection
 (t_p = t_k + t_sigma), and the whole 120 s experiment. The C++ figures are measured inside C++
 (snakecpp._core.bench, no Python in the timed loop); the NumPy ones in this process. Both sides use the CPU time of
 the calling thread (CLOCK_THREAD_CPUTIME_ID in C++, time.thread_time() here), so that other work on a shared
@@ -79,6 +80,18 @@ def main(argv=None) -> int:
 
     row("controller step (eq. 9 + 20)", _core.bench.controller_step(cfg, int(20000 * q) or 1000),
         best_of(lambda: nc.input(head, phi, g, w_d, w_d_dot), 3, max(20, int(200 * q))))
+    # The step along the whole run: every call of the experiment timed in C++, a sample of the same calls in NumPy.
+    run = _core.bench.controller_steps_along_run(cfg, 2 if args.quick else 5)
+    every = 40 if args.quick else 10
+    calls = [(run["head"][k], run["phi"][k], modes[run["mode"][k]], run["w_d"][k], run["w_d_dot"][k])
+             for k in range(0, len(run["mode"]), every)]
+    along_agreement = max(float(np.abs(cpp_ctrl.input(*c)[0] - nc.input(*c)[0]).max()) for c in calls[::5])
+    assert along_agreement < 1e-8, along_agreement
+    def numpy_replay():
+        for c in calls:
+            nc.input(*c)
+    row(f"controller step along the run ({len(run['mode'])} calls)", run["seconds_per_step"],
+        best_of(numpy_replay, 3, 1) / len(calls))
     row(f"mode selection, {len(modes)} candidates (eq. 17)", _core.bench.mode_selection(cfg, max(20, int(500 * q))),
         best_of(lambda: nc.select_mode(head, phi, modes), 3, max(1, int(5 * q))))
     tfun = lambda t: target.at(t)  # noqa: E731
@@ -90,6 +103,7 @@ def main(argv=None) -> int:
         short = best_of(lambda: predictive_select(nc, nm, 0.0, head, phi, modes, tfun, 4, cfg.dt), 1, 1)
         pred_np = short * horizon_steps / 4
     row(f"predictive selection, horizon {horizon_steps} steps", pred_cpp, pred_np)
+    pred_row = len(rows) - 1
 
     exp_cpp = _core.bench.experiment(cfg, 1 if args.quick else 3)
     # The NumPy experiment: the same loop, the paper's selection every t_sigma; timed on the first 10 s and scaled.
@@ -113,11 +127,13 @@ def main(argv=None) -> int:
         "machine": platform.platform(), "python": platform.python_version(), "numpy": np.__version__,
         "clock": "thread CPU time", "load_average_1_5_15": list(os.getloadavg()),
         "config": args.config, "n": n, "candidates": len(modes), "cpp_vs_numpy_max_abs_u_difference": agreement,
+        "cpp_vs_numpy_max_abs_u_difference_along_run": along_agreement,
         "rows": rows,
         "targets": {
             "step_ratio_at_least_300": rows[0]["ratio"] >= 300,
+            "step_along_run_ratio_at_least_300": rows[1]["ratio"] >= 300,
             "step_at_most_10us": step_us <= 10.0,
-            "predictive_within_one_period": rows[2]["cpp_s"] <= cfg.dt,
+            "predictive_within_one_period": rows[pred_row]["cpp_s"] <= cfg.dt,
         },
     }
     print(json.dumps(result["targets"]))

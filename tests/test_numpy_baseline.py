@@ -1,5 +1,6 @@
 """The C++ core against the independent NumPy implementation of bench/numpy_baseline.py, and the benchmark's
 quick mode (its ratios are printed; the suite checks only that it runs and that both sides agree)."""
+import json
 import sys
 
 import numpy as np
@@ -61,3 +62,9 @@ def test_benchmark_quick_mode_runs(tmp_path, capsys):
     assert bench_core.main(["--quick", "--out", str(tmp_path / "r.json")]) == 0
     out = capsys.readouterr().out
     assert "controller step" in out and "ratio" in out
+    result = json.loads((tmp_path / "r.json").read_text())
+    # The step is also timed along the recorded run (2400 calls of Section V), and NumPy gives the same u there.
+    along = result["rows"][1]
+    assert along["what"] == "controller step along the run (2400 calls)"
+    assert along["cpp_s"] > 0 and along["numpy_s"] > 0
+    assert result["cpp_vs_numpy_max_abs_u_difference_along_run"] < 1e-8

@@ -58,6 +58,60 @@ void bind_bench(py::module_& m) {
       py::arg("config"), py::arg("iterations") = 20000, py::arg("repeats") = 5,
       "One controller evaluation, eq. (9) + (20), at the initial state in the best mode.");
   b.def(
+      "controller_steps_along_run",
+      [](const config::Config& cfg, int repeats) {
+        // Record every controller call of the whole experiment (state, mode, target), then time input() over the
+        // recorded calls: the step as the loop meets it, with the mode switching and the state moving, rather
+        // than one state repeated (which would flatter any warm start).
+        KinematicExperiment exp(cfg);
+        const int n = cfg.robot.n, steps = exp.steps();
+        Eigen::MatrixXd head(steps, 3), phi(steps, n), w_d(steps, 6), w_d_dot(steps, 6);
+        Eigen::VectorXi mode(steps);
+        std::vector<Grounded> grounded(steps);
+        for (int k = 0; k < steps; ++k) {
+          head.row(k) = exp.state().head.transpose();
+          phi.row(k) = exp.state().phi.transpose();
+          const StepRecord& rec = exp.step();
+          Vector6<double> wd, wdd;
+          exp.loop().target().at(rec.t, wd, wdd);
+          w_d.row(k) = wd.transpose();
+          w_d_dot.row(k) = wdd.transpose();
+          mode(k) = rec.mode;
+          grounded[k] = rec.grounded;
+        }
+        auto& c = exp.loop().controller();
+        volatile double sink = 0;
+        double seconds;
+        {
+          py::gil_scoped_release release;
+          std::vector<Vector3<double>> h(steps);
+          std::vector<VectorN<double>> q(steps);
+          std::vector<Vector6<double>> a(steps), ad(steps);
+          for (int k = 0; k < steps; ++k) {
+            h[k] = head.row(k).transpose();
+            q[k] = phi.row(k).transpose();
+            a[k] = w_d.row(k).transpose();
+            ad[k] = w_d_dot.row(k).transpose();
+          }
+          seconds = seconds_per_call(
+              [&](int) {
+                for (int k = 0; k < steps; ++k) sink = sink + c.input(h[k], q[k], grounded[k], a[k], ad[k]).u(0);
+              },
+              1, repeats) / steps;
+        }
+        py::dict out;
+        out["seconds_per_step"] = seconds;
+        out["head"] = head;
+        out["phi"] = phi;
+        out["mode"] = mode;
+        out["w_d"] = w_d;
+        out["w_d_dot"] = w_d_dot;
+        return out;
+      },
+      py::arg("config"), py::arg("repeats") = 5,
+      "Every controller call of the whole experiment timed in a row (thread CPU seconds per call, best of "
+      "`repeats` passes), with the recorded calls (head, phi, mode index, w_d, w_d_dot) for a NumPy replay.");
+  b.def(
       "mode_selection",
       [](const config::Config& cfg, int iterations, int repeats) {
         ControlLoop loop(cfg);

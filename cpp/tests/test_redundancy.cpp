@@ -164,6 +164,16 @@ TEST(Redundancy, FastPathIsEquation9) {
         const double fd = (c.subtask_cost(head, phi + e, mode) - c.subtask_cost(head, phi - e, mode)) / (2 * h);
         EXPECT_NEAR(eta(j), fd, 1e-6 * std::max(1.0, std::abs(fd))) << "n " << n << " joint " << j;
       }
+      // V_{u,2} = det(At^T At) is computed as det(A_sigma^T A_sigma) (a Schur complement) on the fast path; the
+      // first version's way (an SVD of At, the model's derivative matrices) is taken when k_{u,3} > 0, here
+      // negligibly small, and must give the same V_u and eta.
+      ControllerGains g_svd = g;
+      g_svd.ku(2) = 1e-300;
+      TwoPointController c_svd(m, n - 1, g_svd);
+      VectorN<double> eta_svd;
+      const double V_svd = c_svd.subtask_cost(head, phi, mode, &eta_svd);
+      EXPECT_NEAR(c.subtask_cost(head, phi, mode), V_svd, 1e-12 * std::max(1.0, std::abs(V_svd)));
+      EXPECT_LT((eta - eta_svd).norm(), 1e-10 * std::max(1.0, eta_svd.norm())) << "n " << n << " trial " << trial;
     }
   }
 }

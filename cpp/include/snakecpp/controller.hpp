@@ -25,8 +25,9 @@
 /// How it is computed (fast path, k_{u,3} = 0 or k_v = 0): with G = Bt Bt^T (n_sigma + 3 square),
 /// Bt^+ = Bt^T G^-1 and I - Bt^+ Bt = I - Bt^T G^-1 Bt (one Cholesky factorisation); min s(Bt) = sqrt(min eig G)
 /// (only the smallest eigenvalue, by tridiagonalisation and Laguerre's iteration: min_eigenvalue.hpp);
-/// V_{u,2} = det(At^T At) and its gradient from d det / dAt = 2 At adj(At^T At) contracted with the sparse
-/// dAt/dphi_m, built from prefix sums of cos/sin of the headings (no matrix derivatives).
+/// V_{u,2} = det(At^T At) = det(A_sigma^T A_sigma) (a 3 x 3 Schur complement) and its gradient from
+/// 2 A_sigma adj(A_sigma^T A_sigma) contracted with the sparse dA_sigma/dphi_m, built from prefix sums of cos/sin
+/// of the headings (no matrix derivatives).
 /// When G is numerically singular (lambda_min(G) <= 1e-14 trace G), one SVD of Bt gives the pseudo-inverse and
 /// min s(Bt) (the At terms as above); with k_{u,3} > 0 and eta, an SVD of At and the model's derivative matrices
 /// too, as the first version did. Both paths agree to rounding (cpp/tests/test_redundancy.cpp).
@@ -365,56 +366,47 @@ class TwoPointController {
   }
 
   /// V_{u,1} + V_{u,2} of eq. (12) for the At_ in the workspace and, if `want_eta`, their gradient into eta_
-  /// (analytic: the joint-limit term, and d det(At^T At) / dphi from 2 At adj(At^T At), add_det_gram_gradient).
-  /// Needs no SVD, whatever the rank of Bt.
+  /// (analytic: the joint-limit term, and d det(At^T At) / dphi, add_det_gram_gradient). Needs no SVD and no
+  /// factorisation, whatever the rank of Bt or At.
+  ///
+  /// V_{u,2} = det(At^T At) = det(S) with S = A_sigma^T A_sigma (3 x 3): At = [A_sigma 0; -J1 I], so
+  /// At^T At = [S + J1^T J1, -J1^T; -J1, I], whose Schur complement of the identity block is S. Then
+  /// d det(S) = <2 A_sigma adj(S), dA_sigma>, with the adjugate from cofactors (exact also where S is singular,
+  /// singular configuration I; J1 drops out).
   double subtask_cost_of_At(const Vector3<double>& head, const VectorN<double>& phi, const Grounded& grounded,
                             bool want_eta) {
     const auto& k = gains_.ku;
     double v = k(0) * joint_limit_cost<double>(phi, gains_.c_phi, want_eta ? &eta_ : nullptr);
     if (want_eta) eta_ *= k(0);
     if (k(1) != 0) {
-      M6_.noalias() = At_.transpose().lazyProduct(At_);
-      llt6_.compute(M6_);
-      double det = 0;
-      bool adj_ok = false;
-      if (llt6_.info() == Eigen::Success) {
-        const auto d = llt6_.matrixLLT().diagonal();
-        det = d.array().square().prod();
-        const double dmin = d.minCoeff(), dmax = d.maxCoeff();
-        if (dmin > 1e-6 * dmax) {  // condition number of M6 below 1e12: det * M^-1 is accurate
-          adj_.setIdentity();
-          llt6_.solveInPlace(adj_);
-          adj_ *= det;
-          adj_ok = true;
-        }
-      }
-      if (!adj_ok) {
-        // Near singular configuration I: adj(M) = V diag(prod_{j != i} lambda_j) V^T from the eigen-solve.
-        eig6_.compute(M6_);
-        const auto& lam = eig6_.eigenvalues();
-        det = lam.prod();
-        Vector6<double> p;
-        for (int i = 0; i < 6; ++i) {
-          p(i) = 1;
-          for (int j = 0; j < 6; ++j)
-            if (j != i) p(i) *= lam(j);
-        }
-        adj_ = eig6_.eigenvectors() * p.asDiagonal() * eig6_.eigenvectors().transpose();
-      }
+      const int ns = static_cast<int>(At_.rows()) - 3;
+      const auto A_sigma = At_.topLeftCorner(ns, 3);
+      S_.noalias() = A_sigma.transpose().lazyProduct(A_sigma);
+      adjS_(0, 0) = S_(1, 1) * S_(2, 2) - S_(1, 2) * S_(2, 1);
+      adjS_(0, 1) = S_(0, 2) * S_(2, 1) - S_(0, 1) * S_(2, 2);
+      adjS_(0, 2) = S_(0, 1) * S_(1, 2) - S_(0, 2) * S_(1, 1);
+      adjS_(1, 1) = S_(0, 0) * S_(2, 2) - S_(0, 2) * S_(2, 0);
+      adjS_(1, 2) = S_(0, 2) * S_(1, 0) - S_(0, 0) * S_(1, 2);
+      adjS_(2, 2) = S_(0, 0) * S_(1, 1) - S_(0, 1) * S_(1, 0);
+      adjS_(1, 0) = adjS_(0, 1);
+      adjS_(2, 0) = adjS_(0, 2);
+      adjS_(2, 1) = adjS_(1, 2);
+      const double det = S_.row(0).dot(adjS_.col(0));
       v += k(1) * det;
       if (want_eta) add_det_gram_gradient(head, phi, grounded, k(1));
     }
     return v;
   }
 
-  /// eta += weight * d det(At^T At) / dphi, with W = d det / dAt = 2 At adj(At^T At) contracted with the
-  /// (sparse) dAt/dphi_m of the model (planar_model.hpp, fill_two_point_derivatives), in O(n_sigma n).
+  /// eta += weight * d det(At^T At) / dphi = weight <W, dA_sigma/dphi_m> with W = 2 A_sigma adj(S) (S_, adjS_ of
+  /// subtask_cost_of_At), contracted with the (sparse) derivatives of the grounded rows of eq. (2) (as in
+  /// planar_model.hpp, fill_two_point_derivatives), in O(n_sigma n).
   void add_det_gram_gradient(const Vector3<double>& head, const VectorN<double>& phi, const Grounded& grounded,
                              double weight) {
     const int n = model_.n();
     const double l = model_.link_length();
     const int ns = static_cast<int>(At_.rows()) - 3;
-    W_.noalias() = At_.lazyProduct(adj_);
+    W_.noalias() = At_.topLeftCorner(ns, 3).lazyProduct(adjS_);
     W_ *= 2.0;
     // Headings, their cos / sin and prefix sums PC[m] = sum_{j<m} cos th_j, PS[m] = sum_{j<m} sin th_j.
     double t = head(2);
@@ -423,7 +415,6 @@ class TwoPointController {
     PC_(0) = PS_(0) = 0;
     for (int i = 0; i < n; ++i) {
       t += phi(i);
-      th_(i) = t;
       c_(i) = std::cos(t);
       s_(i) = std::sin(t);
       PC_(i + 1) = PC_(i) + c_(i);
@@ -432,25 +423,20 @@ class TwoPointController {
     // Per grounded row r (wheel i): a_r = W(r,0) cos th_i + W(r,1) sin th_i - l W(r,2) sin(th_i - th_h) is the
     // part of <dAt/dphi_m, W> that does not depend on m (for m <= i); the m-dependent part is
     // -2 l W(r,2) (sin th_i PC[m] - cos th_i PS[m]).
+    const double ch = std::cos(head(2)), sh = std::sin(head(2));  // sin(th_i - th_h) = s_i ch - c_i sh
     int r = 0;
     for (int i = 0; i < n; ++i) {
       if (!grounded.test(i)) continue;
       wheel_of_row_[r] = i;
-      a_row_(r) = W_(r, 0) * c_(i) + W_(r, 1) * s_(i) - l * W_(r, 2) * std::sin(th_(i) - head(2));
+      a_row_(r) = W_(r, 0) * c_(i) + W_(r, 1) * s_(i) - l * W_(r, 2) * (s_(i) * ch - c_(i) * sh);
       ++r;
     }
-    const int kw = wheel_;
     for (int m = 0; m < n; ++m) {
       double e = 0;
       for (int q = 0; q < ns; ++q) {
         const int i = wheel_of_row_[q];
         if (i < m) continue;
         e += a_row_(q) - 2.0 * l * W_(q, 2) * (s_(i) * PC_(m) - c_(i) * PS_(m));
-      }
-      if (m <= kw) {
-        const double v0 = l * c_(kw) + 2.0 * l * (PC_(kw) - PC_(m));
-        const double v1 = l * s_(kw) + 2.0 * l * (PS_(kw) - PS_(m));
-        e -= W_(ns, 2) * v0 + W_(ns + 1, 2) * v1;
       }
       eta_(m) += weight * e;
     }
@@ -594,18 +580,17 @@ class TwoPointController {
   MatrixG G_;
   Eigen::LLT<MatrixG> llt_G_;
   SymmetricMinEigenvalue<double, kMaxTwoPointRows> lmin_G_;
-  Matrix6<double> M6_, adj_;
-  Eigen::LLT<Matrix6<double>> llt6_;
+  Matrix6<double> M6_;
   Eigen::SelfAdjointEigenSolver<Matrix6<double>> eig6_;
-  MatrixA6<double> W_;
+  Matrix3<double> S_, adjS_;
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxTwoPointRows, 3> W_;
   MatrixBT BT_;
   Eigen::HouseholderQR<MatrixBT> qr_BT_;
   MatrixNN<double> Q_;
   VectorM<double> rhs_, coeff_, proj_, cm_, y_, a_row_ = VectorM<double>::Zero(kMaxTwoPointRows);
   Vector6<double> c6_;
   VectorN<double> eta_, null_, u0_, lo_, hi_, dz_, unit_;
-  VectorN<double> th_ = VectorN<double>::Zero(kMaxWheels), c_ = VectorN<double>::Zero(kMaxWheels),
-                  s_ = VectorN<double>::Zero(kMaxWheels);
+  VectorN<double> c_ = VectorN<double>::Zero(kMaxWheels), s_ = VectorN<double>::Zero(kMaxWheels);
   Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxWheels + 1, 1> PC_, PS_;
   int wheel_of_row_[kMaxTwoPointRows] = {};
   double s_min_A_ = 0, s_min_B_ = 0, V_u_ = 0;

@@ -134,18 +134,17 @@ class PlanarModel {
   /// B is lower triangular with -l on the diagonal, so it always has full rank (the paper, Section IV-A).
   void head_constraints(const Vector3<Scalar>& head, const VectorN<Scalar>& phi, MatrixN3<Scalar>& A,
                         MatrixNN<Scalar>& B) const {
-    const VectorN<Scalar> theta = headings(head, phi);
+    const HeadingTrig h = heading_trig(head, phi);
     A.resize(n_, 3);
     B.setZero(n_, n_);
-    for (int i = 0; i < n_; ++i) fill_constraint_row(theta, head(2), i, A.row(i), B.row(i));
+    for (int i = 0; i < n_; ++i) fill_constraint_row(h, i, A.row(i), B.row(i));
   }
 
   /// The Jacobians of eq. (6) for the second control point at wheel `wheel`: p_k_dot = J1 p_h_dot + J2 phi_dot.
   void point_jacobians(const Vector3<Scalar>& head, const VectorN<Scalar>& phi, int wheel, Matrix3<Scalar>& J1,
                        Matrix3N<Scalar>& J2) const {
     check_wheel(wheel);
-    const VectorN<Scalar> theta = headings(head, phi);
-    fill_point_jacobians(theta, head(2), wheel, J1, J2);
+    fill_point_jacobians(heading_trig(head, phi), wheel, J1, J2);
   }
 
   /// The two-point model of eq. (8) for mode `grounded` and the second control point at wheel `wheel`:
@@ -159,23 +158,23 @@ class PlanarModel {
                           TwoPointDerivatives<Scalar>* derivatives = nullptr) const {
     check_wheel(wheel);
     const int n_sigma = count_grounded(grounded);
-    const VectorN<Scalar> theta = headings(head, phi);
+    const HeadingTrig h = heading_trig(head, phi);
     const int rows = n_sigma + 3;
     At.setZero(rows, 6);
     Bt.setZero(rows, n_);
     int r = 0;
     for (int i = 0; i < n_; ++i) {
       if (!grounded.test(i)) continue;
-      fill_constraint_row(theta, head(2), i, At.row(r).template head<3>(), Bt.row(r));
+      fill_constraint_row(h, i, At.row(r).template head<3>(), Bt.row(r));
       ++r;
     }
     Matrix3<Scalar> J1;
     Matrix3N<Scalar> J2;
-    fill_point_jacobians(theta, head(2), wheel, J1, J2);
+    fill_point_jacobians(h, wheel, J1, J2);
     At.block(n_sigma, 0, 3, 3) = -J1;
     At.block(n_sigma, 3, 3, 3).setIdentity();
     Bt.block(n_sigma, 0, 3, n_) = J2;
-    if (derivatives) fill_two_point_derivatives(theta, head(2), grounded, n_sigma, wheel, *derivatives);
+    if (derivatives) fill_two_point_derivatives(h.theta, head(2), grounded, n_sigma, wheel, *derivatives);
   }
 
   /// Number of grounded wheels n_sigma of a mode, checked against this model.
@@ -216,46 +215,60 @@ class PlanarModel {
     }
   }
 
-  /// Row i of eq. (2) into a (1 x 3) block of A and a (1 x n) block of B (B must be zeroed by the caller).
-  template <typename RowA, typename RowB>
-  void fill_constraint_row(const VectorN<Scalar>& theta, const Scalar& theta_h, int i, RowA&& a, RowB&& b) const {
+  /// The headings and their cosines and sines, each computed once (the rows of eq. (2) and J_2 need them for
+  /// every pair of units; the differences come from the angle-sum formulas, not from more calls of cos).
+  struct HeadingTrig {
+    VectorN<Scalar> theta, c, s;  ///< theta_i, cos theta_i, sin theta_i
+    Scalar ch, sh;                ///< cos theta_h, sin theta_h
+  };
+  /// HeadingTrig of the pose (head, phi).
+  HeadingTrig heading_trig(const Vector3<Scalar>& head, const VectorN<Scalar>& phi) const {
     using std::cos;
     using std::sin;
-    const Scalar& ti = theta(i);
-    // Running sum s = l + 2 l sum_{m<=j<i} cos(th_i - th_j), built from m = i downwards.
+    HeadingTrig h{headings(head, phi), VectorN<Scalar>(n_), VectorN<Scalar>(n_), cos(head(2)), sin(head(2))};
+    for (int i = 0; i < n_; ++i) {
+      h.c(i) = cos(h.theta(i));
+      h.s(i) = sin(h.theta(i));
+    }
+    return h;
+  }
+
+  /// Row i of eq. (2) into a (1 x 3) block of A and a (1 x n) block of B (B must be zeroed by the caller).
+  template <typename RowA, typename RowB>
+  void fill_constraint_row(const HeadingTrig& h, int i, RowA&& a, RowB&& b) const {
+    const Scalar &ci = h.c(i), &si = h.s(i);
+    // Running sum s = l + 2 l sum_{m<=j<i} cos(th_i - th_j), built from m = i downwards;
+    // cos(th_i - th_j) = c_i c_j + s_i s_j.
     Scalar s = l_;
     b(i) = -s;
     for (int m = i - 1; m >= 0; --m) {
-      s += Scalar(2) * l_ * cos(ti - theta(m));
+      s += Scalar(2) * l_ * (ci * h.c(m) + si * h.s(m));
       b(m) = -s;
     }
-    a(0) = sin(ti);
-    a(1) = -cos(ti);
-    a(2) = s + l_ * cos(ti - theta_h);
+    a(0) = si;
+    a(1) = -ci;
+    a(2) = s + l_ * (ci * h.ch + si * h.sh);
   }
 
-  void fill_point_jacobians(const VectorN<Scalar>& theta, const Scalar& theta_h, int k, Matrix3<Scalar>& J1,
-                            Matrix3N<Scalar>& J2) const {
-    using std::cos;
-    using std::sin;
+  void fill_point_jacobians(const HeadingTrig& h, int k, Matrix3<Scalar>& J1, Matrix3N<Scalar>& J2) const {
     // Wheel k = p_h - l e(th_h) - 2 l sum_{j<k} e(th_j) - l e(th_k); d e(th)/d th = e_perp(th) = (-sin, cos).
     // c_m = -(2 l sum_{m<=j<k} e_perp(th_j) + l e_perp(th_k)) is the velocity of wheel k per unit theta_dot
     // of the units m..k; the head heading term adds -l e_perp(th_h).
     J2.setZero(3, n_);
-    Vector2<Scalar> c(l_ * sin(theta(k)), -l_ * cos(theta(k)));  // -l e_perp(th_k)
+    Vector2<Scalar> c(l_ * h.s(k), -l_ * h.c(k));  // -l e_perp(th_k)
     J2(0, k) = c(0);
     J2(1, k) = c(1);
     J2(2, k) = Scalar(1);
     for (int m = k - 1; m >= 0; --m) {
-      c(0) += Scalar(2) * l_ * sin(theta(m));
-      c(1) -= Scalar(2) * l_ * cos(theta(m));
+      c(0) += Scalar(2) * l_ * h.s(m);
+      c(1) -= Scalar(2) * l_ * h.c(m);
       J2(0, m) = c(0);
       J2(1, m) = c(1);
       J2(2, m) = Scalar(1);
     }
     J1.setIdentity();
-    J1(0, 2) = c(0) + l_ * sin(theta_h);
-    J1(1, 2) = c(1) - l_ * cos(theta_h);
+    J1(0, 2) = c(0) + l_ * h.sh;
+    J1(1, 2) = c(1) - l_ * h.ch;
   }
 
   void fill_two_point_derivatives(const VectorN<Scalar>& theta, const Scalar& theta_h, const Grounded& grounded,
