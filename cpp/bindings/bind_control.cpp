@@ -49,6 +49,16 @@ ControllerGains make_gains(py::handle Kp, double kv, py::handle ku, py::handle k
   py::arg("redundancy") = std::string("gradient"), py::arg("scale_redundant") = false,                          \
   py::arg("joint_limit") = kPi<double> / 2, py::arg("limit_margin") = 0.05, py::arg("limit_gain") = 5.0
 
+/// A selection method of PredictiveModeSelector (select, select_unstopped) with the state and candidates taken
+/// from Python objects (checked: head has 3 entries, phi and every mode n).
+template <std::pair<int, double> (PredictiveModeSelector::*Select)(double, const RobotState&,
+                                                                    const std::vector<Grounded>&,
+                                                                    const PiecewiseLinearTarget&)>
+std::pair<int, double> selection_from_python(PredictiveModeSelector& self, double t, py::handle head, py::handle phi,
+                                             py::handle modes, const PiecewiseLinearTarget& target, int n) {
+  RobotState s{to_vector<Vector3<double>>(head, "head", 3), to_vector<VectorN<double>>(phi, "phi", n)};
+  return (self.*Select)(t, s, to_modes(modes, n), target);
+}
 }  // namespace
 
 void bind_control(py::module_& m) {
@@ -162,24 +172,12 @@ void bind_control(py::module_& m) {
            py::arg("model"), py::arg("wheel"), py::arg("steps") = 40, py::arg("dt") = 0.05, py::arg("substeps") = 1,
            py::arg("joint_weight") = 0.0, py::arg("stop_weight") = 0.0, py::arg("centre_weight") = 0.0,
            py::arg("error_weight") = 0.0, SNAKECPP_GAIN_ARGS)
-      .def(
-          "select",
-          [](PredictiveModeSelector& self, double t, py::handle head, py::handle phi, py::handle modes,
-             const PiecewiseLinearTarget& target, int n) {
-            RobotState s{to_vector<Vector3<double>>(head, "head", 3), to_vector<VectorN<double>>(phi, "phi", n)};
-            return self.select(t, s, to_modes(modes, n), target);
-          },
-          py::arg("t"), py::arg("head"), py::arg("phi"), py::arg("modes"), py::arg("target"), py::arg("n"),
-          "(index, J): the candidate of largest predicted J.")
-      .def(
-          "select_unstopped",
-          [](PredictiveModeSelector& self, double t, py::handle head, py::handle phi, py::handle modes,
-             const PiecewiseLinearTarget& target, int n) {
-            RobotState s{to_vector<Vector3<double>>(head, "head", 3), to_vector<VectorN<double>>(phi, "phi", n)};
-            return self.select_unstopped(t, s, to_modes(modes, n), target);
-          },
-          py::arg("t"), py::arg("head"), py::arg("phi"), py::arg("modes"), py::arg("target"), py::arg("n"),
-          "(index, J): the candidate of largest J among those eq. (20) does not stop now; (-1, -inf) if none.");
+      .def("select", selection_from_python<&PredictiveModeSelector::select>, py::arg("t"), py::arg("head"),
+           py::arg("phi"), py::arg("modes"), py::arg("target"), py::arg("n"),
+           "(index, J): the candidate of largest predicted J.")
+      .def("select_unstopped", selection_from_python<&PredictiveModeSelector::select_unstopped>, py::arg("t"),
+           py::arg("head"), py::arg("phi"), py::arg("modes"), py::arg("target"), py::arg("n"),
+           "(index, J): the candidate of largest J among those eq. (20) does not stop now; (-1, -inf) if none.");
 
   py::class_<KinematicSimulator>(m, "KinematicSimulator", "RK4 integration of the switched model of eq. (4).")
       .def(py::init<const PlanarModeld&, int>(), py::arg("model"), py::arg("substeps") = 4)
