@@ -349,7 +349,8 @@ class TwoPointController {
   bool evaluate_fast(const Vector3<double>& head, const VectorN<double>& phi, const Grounded& grounded,
                      bool want_eta, bool want_sA) {
     const int n = model_.n();
-    model_.two_point_matrices(head, phi, grounded, wheel_, At_, Bt_);
+    trig_ = model_.heading_trig(head, phi);
+    model_.two_point_matrices(trig_, grounded, wheel_, At_, Bt_);
     const int rows = static_cast<int>(Bt_.rows());
     if (rows > n) return false;
     gram_of_Bt();
@@ -360,21 +361,20 @@ class TwoPointController {
     s_min_A_ = want_sA ? s_min_At() : std::numeric_limits<double>::quiet_NaN();
 
     // V_{u,1} + V_{u,2} (and their gradient), then V_{u,3} = det(Bt Bt^T) = det(G) from the Cholesky factor.
-    V_u_ = subtask_cost_of_At(head, phi, grounded, want_eta);
+    V_u_ = subtask_cost_of_At(phi, grounded, want_eta);
     if (gains_.ku(2) != 0) V_u_ += gains_.ku(2) * llt_G_.matrixLLT().diagonal().array().square().prod();
     return true;
   }
 
-  /// V_{u,1} + V_{u,2} of eq. (12) for the At_ in the workspace and, if `want_eta`, their gradient into eta_
-  /// (analytic: the joint-limit term, and d det(At^T At) / dphi, add_det_gram_gradient). Needs no SVD and no
+  /// V_{u,1} + V_{u,2} of eq. (12) for the At_ and trig_ in the workspace and, if `want_eta`, their gradient into
+  /// eta_ (analytic: the joint-limit term, and d det(At^T At) / dphi, add_det_gram_gradient). Needs no SVD and no
   /// factorisation, whatever the rank of Bt or At.
   ///
   /// V_{u,2} = det(At^T At) = det(S) with S = A_sigma^T A_sigma (3 x 3): At = [A_sigma 0; -J1 I], so
   /// At^T At = [S + J1^T J1, -J1^T; -J1, I], whose Schur complement of the identity block is S. Then
   /// d det(S) = <2 A_sigma adj(S), dA_sigma>, with the adjugate from cofactors (exact also where S is singular,
   /// singular configuration I; J1 drops out).
-  double subtask_cost_of_At(const Vector3<double>& head, const VectorN<double>& phi, const Grounded& grounded,
-                            bool want_eta) {
+  double subtask_cost_of_At(const VectorN<double>& phi, const Grounded& grounded, bool want_eta) {
     const auto& k = gains_.ku;
     double v = k(0) * joint_limit_cost<double>(phi, gains_.c_phi, want_eta ? &eta_ : nullptr);
     if (want_eta) eta_ *= k(0);
@@ -393,42 +393,39 @@ class TwoPointController {
       adjS_(2, 1) = adjS_(1, 2);
       const double det = S_.row(0).dot(adjS_.col(0));
       v += k(1) * det;
-      if (want_eta) add_det_gram_gradient(head, phi, grounded, k(1));
+      if (want_eta) add_det_gram_gradient(grounded, k(1));
     }
     return v;
   }
 
   /// eta += weight * d det(At^T At) / dphi = weight <W, dA_sigma/dphi_m> with W = 2 A_sigma adj(S) (S_, adjS_ of
   /// subtask_cost_of_At), contracted with the (sparse) derivatives of the grounded rows of eq. (2) (as in
-  /// planar_model.hpp, fill_two_point_derivatives), in O(n_sigma n).
-  void add_det_gram_gradient(const Vector3<double>& head, const VectorN<double>& phi, const Grounded& grounded,
-                             double weight) {
+  /// planar_model.hpp, fill_two_point_derivatives), in O(n_sigma n). The cosines and sines are trig_'s, the ones
+  /// the model built At_ from.
+  void add_det_gram_gradient(const Grounded& grounded, double weight) {
     const int n = model_.n();
     const double l = model_.link_length();
     const int ns = static_cast<int>(At_.rows()) - 3;
     W_.noalias() = At_.topLeftCorner(ns, 3).lazyProduct(adjS_);
     W_ *= 2.0;
-    // Headings, their cos / sin and prefix sums PC[m] = sum_{j<m} cos th_j, PS[m] = sum_{j<m} sin th_j.
-    double t = head(2);
+    // Prefix sums PC[m] = sum_{j<m} cos th_j, PS[m] = sum_{j<m} sin th_j.
+    const auto &c = trig_.c, &s = trig_.s;
     PC_.resize(n + 1);
     PS_.resize(n + 1);
     PC_(0) = PS_(0) = 0;
     for (int i = 0; i < n; ++i) {
-      t += phi(i);
-      c_(i) = std::cos(t);
-      s_(i) = std::sin(t);
-      PC_(i + 1) = PC_(i) + c_(i);
-      PS_(i + 1) = PS_(i) + s_(i);
+      PC_(i + 1) = PC_(i) + c(i);
+      PS_(i + 1) = PS_(i) + s(i);
     }
     // Per grounded row r (wheel i): a_r = W(r,0) cos th_i + W(r,1) sin th_i - l W(r,2) sin(th_i - th_h) is the
     // part of <dAt/dphi_m, W> that does not depend on m (for m <= i); the m-dependent part is
     // -2 l W(r,2) (sin th_i PC[m] - cos th_i PS[m]).
-    const double ch = std::cos(head(2)), sh = std::sin(head(2));  // sin(th_i - th_h) = s_i ch - c_i sh
+    const double ch = trig_.ch, sh = trig_.sh;  // sin(th_i - th_h) = s_i ch - c_i sh
     int r = 0;
     for (int i = 0; i < n; ++i) {
       if (!grounded.test(i)) continue;
       wheel_of_row_[r] = i;
-      a_row_(r) = W_(r, 0) * c_(i) + W_(r, 1) * s_(i) - l * W_(r, 2) * (s_(i) * ch - c_(i) * sh);
+      a_row_(r) = W_(r, 0) * c(i) + W_(r, 1) * s(i) - l * W_(r, 2) * (s(i) * ch - c(i) * sh);
       ++r;
     }
     for (int m = 0; m < n; ++m) {
@@ -436,7 +433,7 @@ class TwoPointController {
       for (int q = 0; q < ns; ++q) {
         const int i = wheel_of_row_[q];
         if (i < m) continue;
-        e += a_row_(q) - 2.0 * l * W_(q, 2) * (s_(i) * PC_(m) - c_(i) * PS_(m));
+        e += a_row_(q) - 2.0 * l * W_(q, 2) * (s(i) * PC_(m) - c(i) * PS_(m));
       }
       eta_(m) += weight * e;
     }
@@ -452,14 +449,15 @@ class TwoPointController {
     const int n = model_.n();
     const auto& k = gains_.ku;
     const bool first_version = with_derivatives && k(2) > 0;
-    model_.two_point_matrices(head, phi, grounded, wheel_, At_, Bt_, first_version ? derivatives_.get() : nullptr);
+    trig_ = model_.heading_trig(head, phi);
+    model_.two_point_matrices(trig_, grounded, wheel_, At_, Bt_, first_version ? derivatives_.get() : nullptr);
     svd_B_.compute(Bt_, Eigen::ComputeThinU | Eigen::ComputeThinV);
     const auto& sB = svd_B_.singularValues();
     s_min_B_ = Bt_.rows() > Bt_.cols() ? 0.0 : sB(sB.size() - 1);
     const bool B_has_full_size = Bt_.rows() <= Bt_.cols();
     if (!first_version) {
       s_min_A_ = gains_.km(0) > 0 ? s_min_At() : std::numeric_limits<double>::quiet_NaN();
-      V_u_ = subtask_cost_of_At(head, phi, grounded, with_derivatives);
+      V_u_ = subtask_cost_of_At(phi, grounded, with_derivatives);
       if (k(2) != 0 && B_has_full_size) V_u_ += k(2) * det_gram(sB);
       return;
     }
@@ -590,7 +588,7 @@ class TwoPointController {
   VectorM<double> rhs_, coeff_, proj_, cm_, y_, a_row_ = VectorM<double>::Zero(kMaxTwoPointRows);
   Vector6<double> c6_;
   VectorN<double> eta_, null_, u0_, lo_, hi_, dz_, unit_;
-  VectorN<double> c_ = VectorN<double>::Zero(kMaxWheels), s_ = VectorN<double>::Zero(kMaxWheels);
+  PlanarModeld::HeadingTrig trig_;  ///< headings, cos and sin of the pose of the last evaluation
   Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxWheels + 1, 1> PC_, PS_;
   int wheel_of_row_[kMaxTwoPointRows] = {};
   double s_min_A_ = 0, s_min_B_ = 0, V_u_ = 0;

@@ -147,6 +147,25 @@ class PlanarModel {
     fill_point_jacobians(heading_trig(head, phi), wheel, J1, J2);
   }
 
+  /// The headings of a pose and their cosines and sines, each computed once (the rows of eq. (2) and J_2 need them
+  /// for every pair of units; the differences come from the angle-sum formulas, not from more calls of cos).
+  struct HeadingTrig {
+    VectorN<Scalar> theta, c, s;  ///< theta_i, cos theta_i, sin theta_i
+    Scalar theta_h, ch, sh;       ///< theta_h, cos theta_h, sin theta_h
+  };
+  /// HeadingTrig of the pose (head, phi).
+  HeadingTrig heading_trig(const Vector3<Scalar>& head, const VectorN<Scalar>& phi) const {
+    using std::cos;
+    using std::sin;
+    HeadingTrig h{headings(head, phi), VectorN<Scalar>(n_), VectorN<Scalar>(n_), head(2), cos(head(2)),
+                  sin(head(2))};
+    for (int i = 0; i < n_; ++i) {
+      h.c(i) = cos(h.theta(i));
+      h.s(i) = sin(h.theta(i));
+    }
+    return h;
+  }
+
   /// The two-point model of eq. (8) for mode `grounded` and the second control point at wheel `wheel`:
   /// At = [A_sigma, 0; -J1, I3] ((n_sigma + 3) x 6), Bt = [B_sigma; J2] ((n_sigma + 3) x n).
   /// Rows of A_sigma / B_sigma follow the grounded wheels from head to tail.
@@ -156,9 +175,15 @@ class PlanarModel {
   void two_point_matrices(const Vector3<Scalar>& head, const VectorN<Scalar>& phi, const Grounded& grounded,
                           int wheel, MatrixA6<Scalar>& At, MatrixBn<Scalar>& Bt,
                           TwoPointDerivatives<Scalar>* derivatives = nullptr) const {
+    two_point_matrices(heading_trig(head, phi), grounded, wheel, At, Bt, derivatives);
+  }
+
+  /// two_point_matrices for the pose whose HeadingTrig `h` the caller already holds (the controller reuses its
+  /// cosines and sines for the gradient of V_{u,2}).
+  void two_point_matrices(const HeadingTrig& h, const Grounded& grounded, int wheel, MatrixA6<Scalar>& At,
+                          MatrixBn<Scalar>& Bt, TwoPointDerivatives<Scalar>* derivatives = nullptr) const {
     check_wheel(wheel);
     const int n_sigma = count_grounded(grounded);
-    const HeadingTrig h = heading_trig(head, phi);
     const int rows = n_sigma + 3;
     At.setZero(rows, 6);
     Bt.setZero(rows, n_);
@@ -174,7 +199,7 @@ class PlanarModel {
     At.block(n_sigma, 0, 3, 3) = -J1;
     At.block(n_sigma, 3, 3, 3).setIdentity();
     Bt.block(n_sigma, 0, 3, n_) = J2;
-    if (derivatives) fill_two_point_derivatives(h.theta, head(2), grounded, n_sigma, wheel, *derivatives);
+    if (derivatives) fill_two_point_derivatives(h.theta, h.theta_h, grounded, n_sigma, wheel, *derivatives);
   }
 
   /// Number of grounded wheels n_sigma of a mode, checked against this model.
@@ -213,24 +238,6 @@ class PlanarModel {
       f(i, joint, wheel, theta);
       joint -= Scalar(2) * l_ * e;
     }
-  }
-
-  /// The headings and their cosines and sines, each computed once (the rows of eq. (2) and J_2 need them for
-  /// every pair of units; the differences come from the angle-sum formulas, not from more calls of cos).
-  struct HeadingTrig {
-    VectorN<Scalar> theta, c, s;  ///< theta_i, cos theta_i, sin theta_i
-    Scalar ch, sh;                ///< cos theta_h, sin theta_h
-  };
-  /// HeadingTrig of the pose (head, phi).
-  HeadingTrig heading_trig(const Vector3<Scalar>& head, const VectorN<Scalar>& phi) const {
-    using std::cos;
-    using std::sin;
-    HeadingTrig h{headings(head, phi), VectorN<Scalar>(n_), VectorN<Scalar>(n_), cos(head(2)), sin(head(2))};
-    for (int i = 0; i < n_; ++i) {
-      h.c(i) = cos(h.theta(i));
-      h.s(i) = sin(h.theta(i));
-    }
-    return h;
   }
 
   /// Row i of eq. (2) into a (1 x 3) block of A and a (1 x n) block of B (B must be zeroed by the caller).
