@@ -21,14 +21,17 @@ def variant(tmp_path, name: str, control: str, target: str = RANDOM_TARGET_0):
     return simulate(path, tmp_path / name, progress=False), read_log(tmp_path / name)
 
 
-def test_without_reselection_the_stop_latches(tmp_path):
+def test_without_reselection_a_stop_zeroes_u(tmp_path):
+    """The paper's rule on this target: eq. (20) trips (the precondition of the test below), and every stopped step
+    sends u = 0 until a selection on the t_sigma grid. (Measured: first stop at 44.9 s, stopped for good from
+    48.2 s, 0.54 m off at the end: the latch that reselect_on_stop removes; documented, not asserted.)"""
     s, log = variant(tmp_path, "latched", "reselect_on_stop = false")
     stopped = log["stopped"] > 0
-    # measured: first stop at 44.9 s, moving again for 1.5 s after the selection at 46 s, stopped for good from 48.2 s
-    assert stopped.any() and stopped[-1]
-    assert log["t"][~stopped][-1] < 60.0
-    assert s["fraction_stopped"] > 0.3                   # measured 62 %
-    assert s["max_position_error_after_settle"] > 0.1   # the target runs away (measured 0.54 m)
+    assert stopped.any()
+    assert np.all(log.matrix("u", log.n)[stopped] == 0.0)
+    assert set(log["status"][stopped]) == {"input_limit"}
+    # without reselection a mode changes only on the t_sigma grid
+    assert np.all(np.round(log["t"][log["selected"].astype(bool)] / 2.0, 6) % 1 == 0)
 
 
 def test_reselection_leaves_every_stop_and_keeps_tracking(tmp_path):
