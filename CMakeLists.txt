@@ -5,7 +5,14 @@
 #     C++ apps, installs the apps next to the Python console scripts.
 #   * `cmake -B build && cmake --build build && ctest --test-dir build`: the C++ unit tests.
 cmake_minimum_required(VERSION 3.18)
-project(snakecpp VERSION 0.1.0 LANGUAGES CXX)
+# The version is written in one place, pyproject.toml; scikit-build-core passes it, a plain CMake build reads it.
+if(DEFINED SKBUILD_PROJECT_VERSION)
+  set(_snakecpp_version ${SKBUILD_PROJECT_VERSION})
+else()
+  file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml _version_line REGEX "^version = \"[0-9.]+\"")
+  string(REGEX REPLACE "^version = \"([0-9.]+)\"" "\\1" _snakecpp_version "${_version_line}")
+endif()
+project(snakecpp VERSION ${_snakecpp_version} LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

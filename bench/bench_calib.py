@@ -8,7 +8,7 @@ Ceres per residual block, so only the plain least-squares objective is exactly t
 The SciPy side is a plain NumPy implementation (vectorised over samples) with SciPy's default finite-difference
 Jacobian.
 
-    python bench/bench_calib.py [--seeds 3] [--duration 60] [--markdown docs/table.md]
+    python bench/bench_calib.py [--seeds 3] [--duration 60] [--markdown runs/calib_table.md]
     python bench/bench_calib.py --coverage 16      # honesty of sigma for align = "joints" and "mocap"
 
 Prints a table: per method the time, the error against the truth (in sigma), and the largest difference between

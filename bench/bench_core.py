@@ -5,7 +5,7 @@
 Times: one controller step (eq. 9 + 20) at one state and along the whole run (every call of the experiment in C++,
 every 10th of the same calls in NumPy), one mode selection over all candidates (eq. 17), one predictive selection
 (t_p = t_k + t_sigma), and the whole 120 s experiment. The C++ figures are measured inside C++
-(snakecpp._core.bench, no Python in the timed loop); the NumPy ones in this process. Both sides use the CPU time of
+(snakecpp._bench, no Python in the timed loop); the NumPy ones in this process. Both sides use the CPU time of
 the calling thread (CLOCK_THREAD_CPUTIME_ID in C++, time.thread_time() here), so that other work on a shared
 machine does not enter the figures through the scheduler. Reported: thread CPU seconds per call for both and the
 ratio NumPy / C++. The ratio is the result; the absolute times are for the record of this machine.
@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 import snakecpp as sc
-from snakecpp import _core
+from snakecpp import _bench
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from numpy_baseline import NumpyController, NumpyModel, predictive_select, sim_step  # noqa: E402
@@ -65,7 +65,7 @@ def main(argv=None) -> int:
     w_d, w_d_dot = target.at(1.0)
 
     # The two implementations agree before they are timed.
-    u_cpp, _ = cpp_ctrl.input(head, phi, g, w_d, w_d_dot)
+    u_cpp = cpp_ctrl.input(head, phi, g, w_d, w_d_dot).u
     u_np, _ = nc.input(head, phi, g, w_d, w_d_dot)
     agreement = float(np.abs(u_cpp - u_np).max())
     assert agreement < 1e-8, agreement
@@ -78,26 +78,26 @@ def main(argv=None) -> int:
         print(f"{name:44s} C++ {cpp_s * 1e6:12.2f} us   NumPy {np_s * 1e6:14.1f} us   ratio {np_s / cpp_s:9.0f}x",
               flush=True)
 
-    row("controller step (eq. 9 + 20)", _core.bench.controller_step(cfg, int(20000 * q) or 1000),
+    row("controller step (eq. 9 + 20)", _bench.controller_step(cfg, int(20000 * q) or 1000),
         best_of(lambda: nc.input(head, phi, g, w_d, w_d_dot), 3, max(20, int(200 * q))))
     # The step along the whole run: every call of the experiment timed in C++, a sample of the same calls in NumPy.
-    run = _core.bench.controller_steps_along_run(cfg, 2 if args.quick else 5)
+    run = _bench.controller_steps_along_run(cfg, 2 if args.quick else 5)
     every = 40 if args.quick else 10
     calls = [(run["head"][k], run["phi"][k], modes[run["mode"][k]], run["w_d"][k], run["w_d_dot"][k])
              for k in range(0, len(run["mode"]), every)]
-    along_agreement = max(float(np.abs(cpp_ctrl.input(*c)[0] - nc.input(*c)[0]).max()) for c in calls[::5])
+    along_agreement = max(float(np.abs(cpp_ctrl.input(*c).u - nc.input(*c)[0]).max()) for c in calls[::5])
     assert along_agreement < 1e-8, along_agreement
     def numpy_replay():
         for c in calls:
             nc.input(*c)
     row(f"controller step along the run ({len(run['mode'])} calls)", run["seconds_per_step"],
         best_of(numpy_replay, 3, 1) / len(calls))
-    row(f"mode selection, {len(modes)} candidates (eq. 17)", _core.bench.mode_selection(cfg, max(20, int(500 * q))),
+    row(f"mode selection, {len(modes)} candidates (eq. 17)", _bench.mode_selection(cfg, max(20, int(500 * q))),
         best_of(lambda: nc.select_mode(head, phi, modes), 3, max(1, int(5 * q))))
     tfun = lambda t: target.at(t)  # noqa: E731
     pred_np = best_of(lambda: predictive_select(nc, nm, 0.0, head, phi, modes, tfun, horizon_steps, cfg.dt), 1, 1) \
         if not args.quick else None
-    pred_cpp = _core.bench.predictive_selection(cfg, horizon_steps, 2 if args.quick else 5)
+    pred_cpp = _bench.predictive_selection(cfg, horizon_steps, 2 if args.quick else 5)
     if pred_np is None:
         # Quick mode: time a 4-step horizon in NumPy and scale linearly in the horizon (documented in the output).
         short = best_of(lambda: predictive_select(nc, nm, 0.0, head, phi, modes, tfun, 4, cfg.dt), 1, 1)
@@ -105,7 +105,7 @@ def main(argv=None) -> int:
     row(f"predictive selection, horizon {horizon_steps} steps", pred_cpp, pred_np)
     pred_row = len(rows) - 1
 
-    exp_cpp = _core.bench.experiment(cfg, 1 if args.quick else 3)
+    exp_cpp = _bench.experiment(cfg, 1 if args.quick else 3)
     # The NumPy experiment: the same loop, the paper's selection every t_sigma; timed on the first 10 s and scaled.
     def numpy_experiment(seconds):
         h, p = head.copy(), phi.copy()

@@ -2,7 +2,7 @@
 write it from the paper: the baseline of bench_core.py, and an independent check of the C++ core
 (tests/test_numpy_baseline.py compares the two).
 
-Conventions are DESIGN.md's (0-based wheels, head tip, alternating yaw/pitch, B phi_dot on the right of eq. 2).
+Conventions are docs/conventions.md's (0-based wheels, head tip, alternating yaw/pitch, B phi_dot on the right of eq. 2).
 """
 from __future__ import annotations
 

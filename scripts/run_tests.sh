@@ -2,7 +2,7 @@
 # The whole test suite: C++ unit tests (ctest), then the Python tests (pytest). Does its own set-up.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
+bash scripts/setup.sh --test
 export CMAKE_BUILD_PARALLEL_LEVEL="${CMAKE_BUILD_PARALLEL_LEVEL:-2}"
 # MuJoCo renders offscreen through EGL on the CPU (no display on CI).
 export MUJOCO_GL="${MUJOCO_GL:-egl}"

@@ -19,7 +19,7 @@ def test_vectorised_outline_agrees_with_the_model(n):
     for k in range(20):
         line, wheels = body_outline(heads[k], phis[k], l)
         np.testing.assert_array_equal(lines[k], line)
-        # wheel i < n - 1 sits halfway between yaw joints i and i + 1; the tail wheel is the rear end (DESIGN.md)
+        # wheel i < n - 1 sits halfway between yaw joints i and i + 1; the tail wheel is the rear end (docs/conventions.md)
         np.testing.assert_allclose(wheels[:-1], 0.5 * (line[1:-2] + line[2:-1]), atol=1e-12)
         np.testing.assert_allclose(wheels[-1], line[-1], atol=1e-12)
         np.testing.assert_allclose(wheels, sc.PlanarModel(n, l).wheel_poses(heads[k], phis[k])[:, :2], atol=1e-12)

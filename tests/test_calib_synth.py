@@ -42,7 +42,7 @@ def true_head(t: np.ndarray) -> np.ndarray:
 
 
 def tail_wheel(link_length: float, phi: np.ndarray) -> np.ndarray:
-    """Tail wheel pose (N, 3) in the head link frame (tip at the origin, x forward): DESIGN.md's geometry."""
+    """Tail wheel pose (N, 3) in the head link frame (tip at the origin, x forward): the geometry of docs/conventions.md."""
     l = link_length
     N, n = phi.shape
     theta = np.zeros(N)

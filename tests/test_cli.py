@@ -91,29 +91,68 @@ def test_a_truncated_last_line_is_dropped(tmp_path):
     assert len(read_log(tmp_path / "run")) == 119
 
 
-def test_log_writer_flushes_every_row(tmp_path):
+def test_log_is_flushed_row_by_row_while_the_run_goes_on(tmp_path):
+    """A Python engine behind the C++ runner reads log.csv from disk at every step: every earlier row is already
+    there (a crash loses at most the row being written)."""
     cfg = sc.load_config(str(short_config(tmp_path)))
     loop = sc.ControlLoop(cfg)
-    log = sc.LogWriter(str(tmp_path / "log.csv"), 9, ["x_obj"])
-    head, phi = loop.initial_state()
-    rec = loop.step(head, phi)
-    log.write(rec, [1.5])
-    # Read back while the writer is still open: the row is on disk.
-    lines = (tmp_path / "log.csv").read_text().splitlines()
-    assert len(lines) == 2 and lines[0].endswith(",x_obj") and lines[1].endswith(",1.5")
-    with pytest.raises(ValueError, match="extra"):
-        log.write(rec, [])
-    log.close()
+    ideal = sc.KinematicEngine(loop, cfg)
+    path = tmp_path / "log.csv"
+    seen = []
+
+    class Watching(sc.Engine):
+        def measure(self):
+            return ideal.measure()
+
+        def apply(self, u, grounded, dt):
+            seen.append(len(path.read_text().splitlines()) - 1)  # rows on disk before this step's row
+            return ideal.apply(u, grounded, dt)
+
+        def extra_columns(self):
+            return ["x_obj"]
+
+        def extras(self):
+            return [1.5]
+
+    assert sc.run_experiment(loop, Watching(9), str(path), 20) == 20
+    assert seen == list(range(20))
+    lines = path.read_text().splitlines()
+    assert len(lines) == 21 and lines[0].endswith(",x_obj") and lines[-1].endswith(",1.5")
+
+
+def test_a_python_engine_must_give_what_it_promises(tmp_path):
+    cfg = sc.load_config(str(short_config(tmp_path)))
+    loop = sc.ControlLoop(cfg)
+    ideal = sc.KinematicEngine(loop, cfg)
+
+    class Short(sc.Engine):
+        def measure(self):
+            return ideal.measure()
+
+        def apply(self, u, grounded, dt):
+            return ideal.apply(u, grounded, dt)
+
+        def extra_columns(self):
+            return ["a", "b"]
+
+        def extras(self):
+            return [1.0]
+
+    with pytest.raises(RuntimeError, match=r"extras\(\) gave 1 values for 2 extra_columns"):
+        sc.run_experiment(loop, Short(9), str(tmp_path / "log.csv"), 5)
+
+    class Unfinished(sc.Engine):
+        pass
+
+    with pytest.raises(RuntimeError, match=r"Engine.measure\(\) is not implemented"):
+        sc.run_experiment(sc.ControlLoop(cfg), Unfinished(9), str(tmp_path / "log2.csv"), 5)
 
 
 def test_plot_understands_a_handcart_run(tmp_path, capsys):
     # A short kinematic handcart run (the 3D log has e_0..e_11 and no cart): `plot` draws the handcart panels.
-    text = (EXAMPLES / "handcart.toml").read_text().replace("duration = 60.0", "duration = 6.0")
-    assert "duration = 6.0" in text
-    cfg = tmp_path / "handcart_short.toml"
-    cfg.write_text(text)
     run_dir = tmp_path / "hc"
-    assert main(["simulate", str(cfg), "--out", str(run_dir), "--quiet"]) == 0
+    assert main(["simulate", str(EXAMPLES / "handcart.toml"), "--set", "control.duration=6.0", "--out",
+                 str(run_dir), "--quiet"]) == 0
     capsys.readouterr()
     assert main(["plot", str(run_dir)]) == 0
     printed = capsys.readouterr().out.split()

@@ -22,8 +22,9 @@ def test_input_realises_the_closed_loop(setup):
     w_d, w_d_dot = w + np.array([0.01, 0, 0, 0, 0, 0.03]), np.full(6, 0.002)
     index, vm = c.select_mode(head, phi, modes)
     g = modes[index]
-    u, stopped = c.input(head, phi, g, w_d, w_d_dot)
-    assert not stopped
+    r = c.input(head, phi, g, w_d, w_d_dot)
+    assert not r.stopped and r.status == "ok"
+    u = r.u
     At, Bt = m.two_point_matrices(head, phi, g, 8)
     e = w_d - w
     np.testing.assert_allclose(Bt @ u, At @ (w_d_dot + 4.0 * e), atol=1e-10)
@@ -48,12 +49,15 @@ def test_input_constraint_and_never_nan(setup):
     m, _, modes, head, phi = setup
     c = sc.TwoPointController(m, 8, u_lim=1e-4)
     w = c.regulated(head, phi)
-    u, stopped = c.input(head, phi, modes[0], w + 0.05, np.zeros(6))
-    assert stopped and np.all(u == 0)
+    r = c.input(head, phi, modes[0], w + 0.05, np.zeros(6))
+    assert r.stopped and r.status == "input_limit" and np.all(r.u == 0) and np.linalg.norm(r.u_raw) > 1e-4
     with pytest.raises(ValueError, match=r"w_d\[1\] is not finite"):
         c.input(head, phi, modes[0], np.array([0, np.inf, 0, 0, 0, 0]), np.zeros(6))
     with pytest.raises(ValueError, match="grounded"):
         c.input(head, phi, np.ones(8, bool), w, np.zeros(6))
+    for bad in (np.full(9, 2), np.full(9, 0.5), np.full(9, np.nan)):  # a mask holds booleans or 0/1 only
+        with pytest.raises(ValueError, match="grounded must hold booleans or 0/1"):
+            c.input(head, phi, bad, w, np.zeros(6))
     with pytest.raises(ValueError, match="empty"):
         c.select_mode(head, phi, np.zeros((0, 9), bool))
     with pytest.raises(ValueError, match="kv"):
@@ -74,10 +78,10 @@ def test_tracking_converges_in_the_kinematic_simulator(setup):
     errors = []
     for k in range(60):
         w_d, w_d_dot = target.at(k * 0.05)
-        out = c.evaluate(head, phi, modes[index], w_d, w_d_dot)
-        assert not out["stopped"], out["status"]
-        errors.append(np.abs(out["error"]).max())
-        head, phi, slip = sim.step(head, phi, out["u"], modes[index], 0.05)
+        out = c.input(head, phi, modes[index], w_d, w_d_dot)
+        assert not out.stopped, out.status
+        errors.append(np.abs(out.error).max())
+        head, phi, slip = sim.step(head, phi, out.u, modes[index], 0.05)
         assert slip < 1e-3
     assert errors[0] > 4e-3 and errors[-1] < 1e-4
 

@@ -1,4 +1,4 @@
-"""The planar model through the Python surface of DESIGN.md, against finite differences of its own kinematics."""
+"""The planar model through its Python surface, against finite differences of its own kinematics."""
 import math
 
 import numpy as np

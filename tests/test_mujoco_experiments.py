@@ -35,7 +35,7 @@ def _run_both(config, tmp_path):
 
 def test_section_v_paper_config_on_mujoco(tmp_path):
     # The paper's settings (t_p = t_k) on Section V read tail-ward (examples/tracking_paper.toml since 5e94466).
-    # Measured (docs/mujoco.md, bench/mujoco_report.py, seed 0; seed 1 in brackets): kinematic 0.1 mm, max |phi|
+    # Measured (docs/mujoco.md, bench/studies/mujoco_report.py, seed 0; seed 1 in brackets): kinematic 0.1 mm, max |phi|
     # 1.11 rad, no stop; MuJoCo 9.4 (8.7) mm max / 1.58 (1.60) mm rms from 5 to 50 s, max |phi| 1.30 (1.13) rad,
     # then a slip burst at 50-56 s, eq. (20) latches at 56.4 (61.45) s and the robot stands still to the end:
     # 53 (12) % of the steps stopped, 297 (212) mm error at the end.
@@ -71,7 +71,7 @@ def test_section_v_paper_config_on_mujoco(tmp_path):
 
 def test_section_v_default_config_on_mujoco(tmp_path):
     # examples/tracking.toml (predictive selection, reselect_on_stop) on Section V read tail-ward. Measured
-    # (docs/mujoco.md, bench/mujoco_report.py, seed 0; seeds 1-3 in brackets): kinematic 0.03 mm, max |phi| 0.92
+    # (docs/mujoco.md, bench/studies/mujoco_report.py, seed 0; seeds 1-3 in brackets): kinematic 0.03 mm, max |phi| 0.92
     # rad, no stop; MuJoCo 19.4 (11.5, 11.0, 10.3) mm max / 3.28 (2.04, 1.70, 1.77) mm rms from 5 to 50 s with no
     # stop; slip bursts after 70 s; the first stop at 95.7 (110.75, 112.25, none) s, and from 100 s eq. (20) holds
     # for good: no candidate is within u_lim any more, so reselect_on_stop has nothing to select (155 mm at the end;
@@ -113,11 +113,11 @@ def test_section_vi_a_caging_transport_on_mujoco(tmp_path):
 
 
 def test_support_margin_filter_keeps_the_body_on_its_wheels(tmp_path):
-    # Section VI-A with [engine] support_margin = 0.01 along the predicted hold: measured (docs/mujoco.md, seeds
+    # Section VI-A with [modes] min_support_margin = 0.01 along the predicted hold: measured (docs/mujoco.md, seeds
     # 0-2) the mode in force kept 52-61 mm of margin and every lifted pair was above 2 mm in 99-100 % of the steps;
     # without the filter the margin fell to -46 mm and a lifted pair touched down in 15-19 % of the steps.
     config = tmp_path / "caging_margin.toml"
-    config.write_text(f'include = ["{EXAMPLES / "caging.toml"}"]\n\n[engine]\nsupport_margin = 0.01\n'
+    config.write_text(f'include = ["{EXAMPLES / "caging.toml"}"]\n\n[modes]\nmin_support_margin = 0.01\n'
                       "support_margin_predict = true\n")
     mj = experiment.simulate(config, tmp_path / "mujoco", engine="mujoco", progress=False)
     lm = read_log(tmp_path / "mujoco")

@@ -1,5 +1,6 @@
 """The handcart of Section VI-B on MuJoCo (snakecpp.mujoco.handcart): the model (robot with raised head and tail,
-forks, cart with free wheels and a handle), the lift of middle wheels, the target, and a short closed-loop run."""
+forks, cart with free wheels and a handle), the lift of middle wheels, and a short closed-loop run behind the C++
+3D loop."""
 import json
 import math
 from pathlib import Path
@@ -7,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import snakecpp as sc
 import snakecpp.spatial as sp
 
 try:  # snakecpp.mujoco first: it sets MUJOCO_GL (egl / osmesa) before mujoco is loaded
@@ -17,23 +19,34 @@ import mujoco  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "handcart.toml"
+MUJOCO_EXAMPLE = ROOT / "examples" / "handcart_mujoco.toml"
+ENCODER_RESOLUTION = 2 * math.pi / 4096
 
 
 @pytest.fixture(scope="module")
 def cfg():
-    return sp.load_config(str(EXAMPLE))
+    return sc.load_config(EXAMPLE)
 
 
 @pytest.fixture(scope="module")
-def bench(cfg):
-    return hc.HandcartBench(cfg)
+def loop(cfg):
+    return sp.ControlLoop(cfg)
+
+
+@pytest.fixture(scope="module")
+def bench(cfg, loop):
+    return hc.HandcartBench.from_config(cfg, loop)
+
+
+def _initial(loop):
+    return tuple(np.asarray(v) for v in loop.initial_state())
 
 
 def _name(m, kind, i):
     return mujoco.mj_id2name(m, kind, i)
 
 
-def test_model_has_the_cart_its_wheels_the_handle_and_the_raised_joints(cfg, bench):
+def test_model_has_the_cart_its_wheels_the_handle_and_the_raised_joints(cfg, loop, bench):
     m = bench.model
     J, B, G = mujoco.mjtObj.mjOBJ_JOINT, mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_GEOM
     # The cart: a free body with two hinged (passive, unactuated) wheels and two ball casters.
@@ -49,11 +62,11 @@ def test_model_has_the_cart_its_wheels_the_handle_and_the_raised_joints(cfg, ben
     # The handle: a horizontal capsule perpendicular to the travel at the handle height (+ the wheel radius).
     h = mujoco.mj_name2id(m, G, "cart_handle")
     assert m.geom_type[h] == mujoco.mjtGeom.mjGEOM_CAPSULE and m.geom_bodyid[h] == cart
-    bench.reset(*cfg.initial_state(), settle=0.0)
+    bench.reset(*_initial(loop), settle=0.0)
     d = bench.data
     axis = d.geom_xmat[h].reshape(3, 3)[:, 2]
     assert abs(axis[2]) < 1e-9 and abs(axis[0]) < 1e-9
-    assert d.geom_xpos[h][2] == pytest.approx(cfg.handle_height + bench.params.wheel_radius, abs=1e-9)
+    assert d.geom_xpos[h][2] == pytest.approx(cfg.target.handle_height + bench.params.wheel_radius, abs=1e-9)
     # Both grip points of the grip pose lie on the pipe's axis.
     c = d.geom_xpos[h]
     for g in (bench.grip_head, bench.grip_tail):
@@ -62,12 +75,13 @@ def test_model_has_the_cart_its_wheels_the_handle_and_the_raised_joints(cfg, ben
         assert np.linalg.norm(r - (r @ axis) * axis) < 1e-9
         assert abs(r @ axis) < bench.handle_half_length - 0.05
     # The robot: every pitch joint is a position servo; the raised ones start at the config's angles.
-    model = cfg.model()
+    model = loop.model
+    pitch = cfg.spatial.pitch
     assert list(bench.raised_pitch) == [0, 1, 2, 11, 12, 13]
-    assert np.allclose(bench.pitch_angles()[bench.raised_pitch], cfg.pitch, atol=1e-12)
+    assert np.allclose(bench.pitch_angles()[bench.raised_pitch], pitch, atol=1e-12)
     for i in bench.raised_pitch:
         j = bench.pitch_joints[i]
-        assert m.jnt_range[j][1] >= max(abs(v) for v in cfg.pitch) + 0.1
+        assert m.jnt_range[j][1] >= max(abs(v) for v in pitch) + 0.1
     assert model.n_j == len(bench.joint_angles()) == 21
     # Forks on the two end links, colliding with the handle; the handle never touches a tyre sphere.
     for e, link in (("h", "link_0"), ("t", f"link_{2 * model.n - 1}")):
@@ -79,32 +93,32 @@ def test_model_has_the_cart_its_wheels_the_handle_and_the_raised_joints(cfg, ben
     assert not ((m.geom_contype[tyre] & m.geom_conaffinity[h]) or (m.geom_contype[h] & m.geom_conaffinity[tyre]))
 
 
-def test_placement_matches_the_spatial_model(cfg, bench):
-    head, q = cfg.initial_state()
+def test_placement_matches_the_spatial_model(loop, bench):
+    head, q = _initial(loop)
     bench.reset(head, q, settle=0.0)
-    model = cfg.model()
+    model = loop.model
     assert np.allclose(bench.true_head(), head, atol=1e-9)
     tail = np.asarray(model.tail_pose(head, q))
     got = bench.true_tail()
     assert np.allclose(got[:3], tail[:3], atol=1e-9)
-    assert np.allclose(hc._wrap(got[3:] - tail[3:]), 0, atol=1e-9)
+    assert np.allclose(sc.wrap_angles(got[3:] - tail[3:]), 0, atol=1e-9)
     axles = bench.data.site_xpos[bench.axle_sites] - [0, 0, bench.params.wheel_radius]
     assert np.allclose(axles, model.wheel_positions(head, q), atol=1e-9)
-    assert np.allclose(bench.joint_angles(), q, atol=hc.ENCODER_RESOLUTION)
+    assert np.allclose(bench.joint_angles(), q, atol=ENCODER_RESOLUTION)
 
 
-def test_settled_robot_stands_and_lifted_middle_wheels_rise(cfg, bench):
-    head, q = cfg.initial_state()
+def test_settled_robot_stands_and_lifted_middle_wheels_rise(loop, bench):
+    head, q = _initial(loop)
     bench.reset(head, q, settle=0.4)
     # Standing on its middle wheels: the raised parts stay within a few mm / mrad of the model's pose.
     assert np.abs(bench.true_head()[:3] - head[:3]).max() < 3e-3
-    assert np.abs(hc._wrap(bench.true_head()[3:] - head[3:])).max() < 0.01
+    assert np.abs(sc.wrap_angles(bench.true_head()[3:] - head[3:])).max() < 0.01
     h = bench.wheel_heights()
     assert h[[0, 1, 12, 13, 14]].min() > 0.05  # under the raised parts
     assert np.abs(h[2:12]).max() < 1e-3
     assert bench.support_margin() > 0.03
     # A mode of the handcart: middle wheels lift by about lift_height, the raised ends barely move.
-    modes = np.asarray(cfg.modes(), dtype=bool)
+    modes = np.asarray(loop.modes, dtype=bool)
     g = modes[10]
     assert not g.all()
     before = np.concatenate([bench.true_head(), bench.true_tail()])
@@ -142,20 +156,7 @@ def test_middle_lift_on_a_straight_middle_is_the_papers_pattern():
     assert np.all(hc.middle_lift(n, l, np.zeros(n), np.ones(n, dtype=bool), 2, 11, H, 0.026, 0.6) == 0)
 
 
-def test_target_matches_the_kinematic_loop(cfg):
-    target = hc.HandcartTarget(cfg)
-    loop = sp.SpatialLoop(cfg)
-    worst = 0.0
-    for _ in range(300):  # through the grip (5 s) and into the push
-        rec = loop.step()
-        w, _ = target.at(rec["t"])
-        worst = max(worst, float(np.abs(w - rec["w_d"]).max()))
-    assert worst < 1e-12
-    w_end, rate = target.at(1e3)
-    assert np.all(rate == 0) and w_end[0] - target.at(0)[0][0] == pytest.approx(cfg.distance)
-
-
-def test_bad_input_names_the_field(tmp_path, cfg, bench):
+def test_bad_input_names_the_field(tmp_path, cfg, loop, bench):
     with pytest.raises(ValueError, match="object.mass"):
         hc.CartParams(mass=-1.0)
     with pytest.raises(ValueError, match="u must be finite"):
@@ -163,23 +164,23 @@ def test_bad_input_names_the_field(tmp_path, cfg, bench):
     with pytest.raises(ValueError, match="u has shape"):
         bench.command(np.zeros(15), np.ones(15, dtype=bool))
     with pytest.raises(ValueError, match="pitch_hinge_limit"):
-        hc.HandcartBench(cfg, hc.RobotParams(n=15, pitch_hinge_limit=0.5))
-    text = EXAMPLE.read_text()
+        hc.HandcartBench(loop.model, cfg.spatial.pitch, bench.grip, hc.bench.RobotParams(n=15, pitch_hinge_limit=0.5))
+    # [engine] and [object] are checked by the C++ schema, includes and all, the same way for every engine.
     bad = tmp_path / "bad.toml"
-    bad.write_text(text.replace("pitch_kv = 3.0", "pitch_kv = 3.0\nwheel_colour = 1.0"))
-    with pytest.raises(ValueError, match=r"\[engine\] wheel_colour: unknown key"):
-        hc.run_handcart(bad, tmp_path / "out", duration=0.05)
-    bad.write_text(text.replace("tail_reach = 0.05", "tail_reach = -0.05"))
-    with pytest.raises(ValueError, match="object.tail_reach"):
-        hc.run_handcart(bad, tmp_path / "out", duration=0.05)
+    bad.write_text(f'include = ["{MUJOCO_EXAMPLE}"]\n[engine]\nwheel_colour = 1.0\n')
+    with pytest.raises(ValueError, match=r"unknown key \[engine\] wheel_colour"):
+        sc.simulate(bad, tmp_path / "out", progress=False)
+    bad.write_text(f'include = ["{MUJOCO_EXAMPLE}"]\n[object]\ntail_reach = -0.05\n')
+    with pytest.raises(ValueError, match=r"\[object\] tail_reach = -0.05 is out of range"):
+        sc.simulate(bad, tmp_path / "out", progress=False)
     with pytest.raises(ValueError, match="engine"):
-        sp.simulate_handcart(EXAMPLE, tmp_path / "out", engine="bullet")
+        sc.simulate(EXAMPLE, tmp_path / "out", engine="bullet", progress=False)
 
 
 @pytest.mark.slow
 def test_short_handcart_run_pushes_the_cart_and_keeps_the_relative_pose(tmp_path):
     out = tmp_path / "run"
-    s = sp.simulate_handcart(EXAMPLE, out, engine="mujoco", duration=12.0)
+    s = sc.simulate(MUJOCO_EXAMPLE, out, progress=False, overrides={"control.duration": 12.0})
     assert s["engine"] == "mujoco" and s["steps"] == 240
     assert json.loads((out / "summary.json").read_text()) == s
     # The cart moved forward with the target (7 s of the 55 s push: 64 mm) and stayed in the forks.
@@ -195,16 +196,15 @@ def test_short_handcart_run_pushes_the_cart_and_keeps_the_relative_pose(tmp_path
     assert s["max_relative_pose_deviation_after_grip"] < 0.02
     assert s["max_position_error_after_grip"] < 0.012
     header = (out / "log.csv").read_text().splitlines()[0].split(",")
-    assert header == sp.log_columns(15, 21) + hc.extra_columns()
-    assert {"x_obj", "y_obj", "slip"} <= set(header)
+    assert header[-len(hc.extra_columns()):] == hc.extra_columns()
+    assert {"x_obj", "y_obj", "slip", "x_k", "theta_k"} <= set(header)
 
 
 def test_cli_runs_the_handcart_on_mujoco(tmp_path, capsys):
     from snakecpp.cli import main
 
-    cfg = tmp_path / "short.toml"
-    cfg.write_text(EXAMPLE.read_text().replace("duration = 60.0", "duration = 0.5"))
-    assert main(["simulate", str(cfg), "--engine", "mujoco", "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    assert main(["simulate", str(EXAMPLE), "--engine", "mujoco", "--set", "control.duration=0.5", "--out",
+                 str(tmp_path / "out"), "--quiet"]) == 0
     s = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert s["engine"] == "mujoco" and s["steps"] == 10 and s["candidates"] == 62
     assert "candidates" in capsys.readouterr().out
@@ -212,11 +212,11 @@ def test_cli_runs_the_handcart_on_mujoco(tmp_path, capsys):
     assert header[-len(hc.extra_columns()):] == hc.extra_columns()
 
 
-def test_set_down_first_keeps_both_modes_wheels_down_at_a_switch(cfg):
-    bench = hc.HandcartBench(cfg)
+def test_set_down_first_keeps_both_modes_wheels_down_at_a_switch(cfg, loop):
+    bench = hc.HandcartBench.from_config(cfg, loop)
     bench.set_down_first = 0.15
-    bench.reset(*cfg.initial_state(), settle=0.3)
-    modes = np.asarray(cfg.modes(), dtype=bool)
+    bench.reset(*_initial(loop), settle=0.3)
+    modes = np.asarray(loop.modes, dtype=bool)
     a, b = modes[10], modes[21]
     up_a, up_b = [i for i in range(15) if not a[i]], [i for i in range(15) if not b[i]]
     only_b = [i for i in up_b if a[i]]  # grounded in a, lifted in b
@@ -232,8 +232,8 @@ def test_set_down_first_keeps_both_modes_wheels_down_at_a_switch(cfg):
     assert bench.wheel_heights()[up_b].min() > 0.6 * bench.params.lift_height
 
 
-def test_offscreen_frame_shows_the_scene(cfg, bench, tmp_path):
-    bench.reset(*cfg.initial_state(), settle=0.0)
+def test_offscreen_frame_shows_the_scene(loop, bench, tmp_path):
+    bench.reset(*_initial(loop), settle=0.0)
     img = bench.render(str(tmp_path / "frame.png"), 160, 120)
     assert img.shape == (120, 160, 3) and img.dtype == np.uint8
     assert img.std() > 10  # not a blank image

@@ -335,43 +335,34 @@ def test_object_and_rendering(tmp_path):
     assert img.std() > 10
 
 
-# ------------------------------------------------------------------------------------------- runner config
+# ------------------------------------------------------------------------------------------- the engine's config
 EXAMPLES = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "examples")
-
-
-def _caging_config(extra: str):
-    """examples/caging.toml with ``extra`` appended; its own [object] is dropped when ``extra`` brings one."""
-    with open(os.path.join(EXAMPLES, "caging.toml")) as f:
-        text = f.read()
-    if "[object]" in extra:
-        text = text.split("[object]")[0]
-    return snakecpp._core.parse_config(text + "\n" + extra, "caging+extra")
 
 
 @pytest.mark.parametrize(
     "extra,message",
     [
-        ("[engine]\nbogus = 1\n", r"\[engine\] bogus: unknown key; allowed keys: "),
-        ("[engine]\ntimestep = \"fast\"\n", r"\[engine\] timestep"),
-        ("[engine]\ntype = \"kinematic\"\n", r"\[engine\] type"),
-        ("[object]\nradius = -0.05\n", r"object.radius = -0.05 is out of range"),
-        ("[object]\nradius = 0.5\n", r"object.radius = 0.5 does not fit inside the initial body: need <= "),
+        ("[engine]\nbogus = 1\n", r"unknown key \[engine\] bogus; allowed keys: "),
+        ("[engine]\ntimestep = \"fast\"\n", r"\[engine\] timestep must be a number"),
+        ("[object]\nradius = -0.05\n", r"\[object\] radius = -0.05 is out of range"),
+        ("[object]\nradius = 0.5\n", r"\[object\] radius = 0.5 does not fit inside the initial body: need <= "),
         ("[object]\nx = 0.1\n", r"\[object\] x and y go together"),
-        ("[engine]\nlift_hold = 2.0\n", r"\[engine\] lift_hold = 2.0 is out of range: need 0 <= lift_hold <= 1 s"),
-        ("[engine]\nsupport_margin = 0.5\n", r"\[engine\] support_margin = 0.5 is out of range"),
+        ("[engine]\nlift_hold = 2.0\n", r"\[engine\] lift_hold = 2 is out of range: need 0 <= lift_hold <= 1"),
+        ("[engine]\nsupport_margin = 0.01\n", r"\[engine\] support_margin is no longer read here: use \[modes\] "
+                                              r"min_support_margin"),
+        ("[mocap]\nnoise = 0.001\n", r"use \[mocap\] noise_position"),
     ],
 )
-def test_runner_rejects_bad_sections_by_name(tmp_path, extra, message):
-    from snakecpp.mujoco.runner import run
-
-    cfg = _caging_config(extra)
+def test_mujoco_config_errors_name_the_key(tmp_path, extra, message):
+    config = tmp_path / "bad.toml"
+    config.write_text(f'include = ["{os.path.join(EXAMPLES, "caging.toml")}"]\n{extra}')
     with pytest.raises(ValueError, match=message):
-        run(cfg, tmp_path / "log.csv")
-    assert not (tmp_path / "log.csv").exists()  # rejected before anything ran
+        snakecpp.simulate(config, tmp_path / "out", engine="mujoco", progress=False)
+    assert not (tmp_path / "out" / "log.csv").exists()  # refused before anything ran
 
 
-def test_runner_places_the_object_inside_the_body():
-    from snakecpp.mujoco.runner import body_loop, default_object_position, inside
+def test_the_object_starts_inside_the_body():
+    from snakecpp.mujoco.cage import body_loop, default_object_position, inside
 
     planar = snakecpp.PlanarModel(9, L)
     p = default_object_position(planar, HEAD0, PHI_CAGING, 0.05, 0.02)
@@ -379,102 +370,17 @@ def test_runner_places_the_object_inside_the_body():
     np.testing.assert_allclose(p, [0.267, 0.304], atol=0.01)
 
 
-# ------------------------------------------------------------------------------- support-margin filter loop
-def _kinematic_pair(config_name, steps, min_margin=None, control_extra=""):
-    """MarginLoop next to the C++ ControlLoop on the kinematic simulator, each closing its own loop.
-    ``control_extra``: TOML lines added at the top of [control]."""
-    from snakecpp.mujoco.loop import MarginLoop
+def test_lift_hold_and_support_condition_columns(tmp_path):
+    # 4.5 s of caging.toml on MuJoCo: three selections (0, 2, 4 s); after every mode switch the lift hold sends
+    # u = 0 to the servos for 0.1 s = two control steps, and the log's `held` says so; the support condition (a C++
+    # mode filter now) logs how many candidates passed it.
+    from snakecpp.logs import read_log
 
-    path = os.path.join(EXAMPLES, config_name)
-    with open(path) as f:
-        text = f.read()
-    if control_extra:
-        text = (text.replace("[control]\n", "[control]\n" + control_extra) if "[control]\n" in text
-                else text + "\n[control]\n" + control_extra)
-    cfg = snakecpp._core.parse_config(text, path)
-    ref = snakecpp._core.ControlLoop(cfg)
-    mine = MarginLoop(cfg, min_margin, RobotParams().wheel_track)
-    sim = snakecpp._core.KinematicSimulator(ref.model, cfg.substeps)
-    out = []
-    for loop in (ref, mine):
-        head, phi = (np.asarray(x, float) for x in loop.initial_state())
-        rows = []
-        for _ in range(steps):
-            r = loop.step(head, phi)
-            rows.append((r.mode, np.asarray(r.u, float).copy(), np.asarray(r.grounded, bool).copy()))
-            head, phi, _ = sim.step(head, phi, r.u, r.grounded, cfg.dt)
-            head, phi = np.asarray(head, float), np.asarray(phi, float)
-        out.append(rows)
-    return mine, out
-
-
-@pytest.mark.parametrize("config_name, control_extra", [
-    ("tracking.toml", ""), ("tracking_paper.toml", ""), ("caging.toml", ""),
-    ("tracking_limits.toml", ""),                              # the clamped QP
-    # the prediction's centring and error terms, at weights that change the very first selection (checked: with
-    # the weight dropped in the Python loop these two cases differ from step 0)
-    ("tracking.toml", "predict_centre_weight = 0.5\n"),
-    ("tracking.toml", "predict_error_weight = 1e5\n"),
-    # the selection on a stop: caging stops in its first seconds, so both loops re-select off the t_sigma grid
-    ("caging.toml", "reselect_on_stop = true\n"),
-])
-def test_margin_loop_without_filter_is_the_cpp_loop(config_name, control_extra):
-    # 3 mode selections (t_sigma = 2 s): same modes and inputs step for step, so the Python loop adds nothing but
-    # the filter.
-    _, (ref, mine) = _kinematic_pair(config_name, 100, control_extra=control_extra)
-    for k, (a, b) in enumerate(zip(ref, mine)):
-        assert a[0] == b[0], f"step {k}: mode {a[0]} vs {b[0]}"
-        np.testing.assert_allclose(b[1], a[1], atol=1e-9, rtol=0, err_msg=f"step {k}")
-
-
-def test_margin_filter_leaves_out_the_modes_that_cannot_stand():
-    from snakecpp.mujoco.lifting import support_margin
-    from snakecpp.mujoco.loop import MarginLoop
-
-    cfg = snakecpp._core.load_config(os.path.join(EXAMPLES, "caging.toml"))
-    loop = MarginLoop(cfg, 0.01, RobotParams().wheel_track)
-    m = loop.margins(PHI_CAGING)
-    assert len(m) == 80
-    # docs/mujoco.md: in the caging shape 4 candidates have the centre of mass outside their support polygon and
-    # 10 more within 2.2 mm of its edge (9 of these 14 put a lifted wheel on the floor on MuJoCo); the next
-    # candidates have 15.7 mm, so a 10 mm margin drops exactly these 14.
-    assert (m < 0).sum() == 4 and (m < 0.0025).sum() == 14 and (m < 0.015).sum() == 14
-    ok = loop.allowed(PHI_CAGING)
-    assert loop.candidates_ok == len(ok) == (m >= 0.01).sum() < 80
-    r = loop.step(HEAD0, PHI_CAGING)
-    assert r.selected and r.mode in ok
-    p = RobotParams()
-    assert support_margin(9, L, PHI_CAGING, r.grounded, p.wheel_track, p.link_mass, p.wheel_mass) >= 0.01
-    # On a straight body no margin exceeds the tyre track (26 mm), so nothing passes 5 cm: the loop falls back to
-    # the best-margin candidates instead of stopping.
-    loop = MarginLoop(cfg, 0.05, RobotParams().wheel_track)
-    straight = np.zeros(9)
-    m = loop.margins(straight)
-    assert m.max() <= RobotParams().wheel_track
-    ok = loop.allowed(straight)
-    assert loop.candidates_ok == 0 and loop.fallbacks == 1 and len(ok) >= 1
-    assert m[ok].min() >= m.max() - 0.005
-
-
-def test_margin_loop_refuses_a_margin_out_of_range():
-    from snakecpp.mujoco.loop import MarginLoop
-
-    with pytest.raises(ValueError, match=r"support_margin = 0.5 is out of range"):
-        MarginLoop(snakecpp._core.load_config(os.path.join(EXAMPLES, "caging.toml")), 0.5, 0.026)
-
-
-def test_runner_lift_hold_and_margin_filter_columns(tmp_path):
-    # 4.5 s of caging.toml: three selections (0, 2, 4 s); after every mode switch the lift hold sends u = 0 for
-    # 0.1 s = two control steps, the log says so, and the Python log reads like the C++ one.
-    from snakecpp.logs import read_log, summarize
-    from snakecpp.mujoco.runner import run
-
-    text = open(os.path.join(EXAMPLES, "caging.toml")).read().replace("[robot]", "[control]\nduration = 4.5\n\n[robot]", 1)
-    assert "[control]" not in open(os.path.join(EXAMPLES, "caging.toml")).read()
-    cfg = snakecpp._core.parse_config(text + "\n[engine]\nsupport_margin = 0.01\nlift_hold = 0.1\n", "caging-short")
-    run(cfg, tmp_path / "log.csv")
+    s = snakecpp.simulate(os.path.join(EXAMPLES, "caging.toml"), tmp_path, engine="mujoco", progress=False,
+                          overrides={"control.duration": 4.5, "modes.min_support_margin": 0.01,
+                                     "engine.lift_hold": 0.1})
     log = read_log(tmp_path)
-    assert len(log) == 90 and {"candidates_ok", "held", "caged"} <= set(log.columns)
+    assert len(log) == 90 == s["steps"] and {"candidates_ok", "held", "caged"} <= set(log.columns)
     modes = log["mode"].astype(int)
     switch = np.flatnonzero(np.diff(modes) != 0) + 1
     assert len(switch) >= 1
@@ -482,12 +388,8 @@ def test_runner_lift_hold_and_margin_filter_columns(tmp_path):
     for k in switch:
         expect[k:k + 2] = True
     np.testing.assert_array_equal(log["held"] > 0, expect)
-    u = log.matrix("u", 9)
-    assert np.all(u[expect] == 0) and np.abs(u[~expect]).max() > 0
     assert log["candidates_ok"][0] == 66  # 80 - the 14 with margin < 10 mm in the initial shape
     assert np.all(log["support_margin"][log["selected"] > 0] >= 0.01)  # the filter saw the same encoder angles
-    s = summarize(log, candidates=80)
-    assert s["steps"] == 90 and s["distinct_modes"] == len(np.unique(modes))
 
 
 def _switch_at_rest(pitch_rate, T=0.4, dt=0.025):

@@ -32,7 +32,8 @@ def test_model_controller_and_simulator_agree(n, wheel):
         np.testing.assert_allclose(eta, nc.eta_fd(head, phi, g), rtol=1e-5, atol=1e-7)  # FD with h = 1e-6
         w_d = c.regulated(head, phi) + rng.uniform(-0.01, 0.01, 6)
         w_d_dot = rng.uniform(-0.01, 0.01, 6)
-        u, stopped = c.input(head, phi, g, w_d, w_d_dot)
+        r = c.input(head, phi, g, w_d, w_d_dot)
+        u, stopped = r.u, r.stopped
         u_np, stopped_np = nc.input(head, phi, g, w_d, w_d_dot)
         assert stopped == stopped_np
         np.testing.assert_allclose(u, u_np, atol=1e-9)

@@ -1,7 +1,7 @@
 """[control] reselect_on_stop: a step stopped by eq. (20) selects again at once among the modes it does not stop.
 
 Without it, eq. (20) holds u = 0 while the target moves on; the growing error keeps |u| past u_lim in every mode,
-so the robot never moves again (the latch). The target below is one of bench/robustness.py's random targets
+so the robot never moves again (the latch). The target below is one of bench/studies/robustness.py's random targets
 (seed 1, number 0): reachable as a pose, with a large turn on the way.
 """
 import numpy as np

@@ -126,8 +126,8 @@ def test_controller_eta_against_finite_differences_and_never_nan():
     wd_dot = np.zeros(12)
     wd_dot[0] = 5.0  # 5 m/s: eq. (20) must zero the input
     r = c.input(head, q, g, w, wd_dot)
-    assert r["stopped"] and r["status"] == "input_limit" and np.all(r["u"] == 0)
-    assert np.linalg.norm(r["u_raw"]) > gains.u_lim
+    assert r.stopped and r.status == "input_limit" and np.all(r.u == 0)
+    assert np.linalg.norm(r.u_raw) > gains.u_lim
     wd_dot[0] = math.nan  # the binding rejects it before the controller (which would also zero u)
     with pytest.raises(ValueError, match="not finite"):
         c.input(head, q, g, w, wd_dot)

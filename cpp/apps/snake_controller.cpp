@@ -25,8 +25,7 @@
 #include <thread>
 #include <vector>
 
-#include "snakecpp/calib/calib_config.hpp"
-#include "snakecpp/config/config.hpp"
+#include "snakecpp/io/config/config.hpp"
 #include "snakecpp/dynamixel/driver.hpp"
 #include "snakecpp/dynamixel/emulator.hpp"
 #include "snakecpp/firmware/bus_config.hpp"
@@ -34,9 +33,9 @@
 #include "snakecpp/firmware/joint_bus.hpp"
 #include "snakecpp/firmware/joint_map.hpp"
 #include "snakecpp/firmware/loop_clock.hpp"
-#include "snakecpp/firmware/simulated_pose.hpp"
+#include "snakecpp/mocap/simulated_pose.hpp"
 #include "snakecpp/firmware/stop_cause.hpp"
-#include "snakecpp/firmware/udp_pose.hpp"
+#include "snakecpp/mocap/udp_pose.hpp"
 
 namespace {
 
@@ -134,7 +133,7 @@ void write_ids(std::FILE* f, const std::vector<int>& v) {
 
 void write_result(const std::string& path, const snakecpp::firmware::LoopResult& r, const std::string& config,
                   const std::string& port, int baud, bool emulate, const snakecpp::dynamixel::Emulator* emu,
-                  const std::string& source_name, const snakecpp::firmware::UdpPoseStats* udp,
+                  const std::string& source_name, const snakecpp::mocap::UdpPoseStats* udp,
                   const RealtimeSetup& rt) {
   using namespace snakecpp::firmware;
   std::FILE* f = std::fopen(path.c_str(), "w");
@@ -223,6 +222,7 @@ void write_result(const std::string& path, const snakecpp::firmware::LoopResult&
 int main(int argc, char** argv) {
   using namespace snakecpp;
   using namespace snakecpp::firmware;
+  using namespace snakecpp::mocap;
   std::string config_path, out_dir, port;
   int baud = 0;
   bool emulate = false, no_realtime = false, quiet = false, no_homing = false;
@@ -295,12 +295,19 @@ int main(int argc, char** argv) {
 
   config::Config cfg;
   BusConfig bus_cfg;
-  calib::MocapConfig mocap;
+  mocap::MocapConfig mocap;
   try {
     if (!std::filesystem::exists(config_path)) throw std::invalid_argument("--config: file not found: " + config_path);
     cfg = config::load_file(config_path);
-    bus_cfg = read_bus_config(cfg);
-    mocap = calib::read_mocap_config(cfg);
+    if (cfg.is_spatial())
+      throw std::invalid_argument("--config: " + config_path + " is a 3D ([spatial]) config; snake-controller runs the "
+                                  "planar robot");
+    if (cfg.mocap.latency > 0)
+      throw std::invalid_argument("[mocap] latency is a simulated engine's perturbation; snake-controller measures the "
+                                  "real latency of its pose source");
+    bus_cfg = cfg.bus;
+    check_bus_timing(bus_cfg, cfg.control.dt);  // the defaults too: this run has a bus
+    mocap = cfg.mocap;
   } catch (const std::invalid_argument& e) {
     std::cerr << "snake-controller: error: " << e.what() << "\n";
     return exit_code(StopCause::kUsage);

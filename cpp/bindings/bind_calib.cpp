@@ -86,7 +86,7 @@ void bind_calib(py::module_& parent) {
       "read_motive_csv",
       [](const std::string& path, const std::string& up_axis, const std::string& head_body,
          const std::string& tail_body) {
-        calib::MocapConfig mc;
+        mocap::MocapConfig mc;
         if (up_axis != "y" && up_axis != "z")
           throw std::invalid_argument("up_axis = \"" + up_axis + "\" is not allowed: need \"y\" or \"z\"");
         mc.up_axis = up_axis;
@@ -133,8 +133,8 @@ void bind_calib(py::module_& parent) {
       "calibration_samples",
       [](const std::string& config_path, const std::string& mocap, const std::string& joints) {
         const auto cfg = config::load_file(config_path);
-        const auto mc = calib::read_mocap_config(cfg);
-        const auto cal = calib::read_calibration_config(cfg);
+        const auto& mc = cfg.mocap;
+        const auto& cal = cfg.calibration;
         const int n = cfg.robot.n;
         auto al = calib::align_samples(calib::read_motive_csv(mocap, mc), calib::read_joint_log(joints, n), cal, n);
         calib::Parameters p;

@@ -1,12 +1,16 @@
-// Bindings of planar_model.hpp and modes.hpp.
+// Bindings of the planar model (planar/model.hpp), its mode candidates (planar/modes.hpp) and the support margin.
 #include "common.hpp"
-#include "snakecpp/modes.hpp"
-#include "snakecpp/planar_model.hpp"
+#include "snakecpp/math/angles.hpp"
+#include "snakecpp/planar/model.hpp"
+#include "snakecpp/planar/modes.hpp"
+#include "snakecpp/planar/support_margin.hpp"
 
 namespace snakecpp::python {
 
 void bind_model(py::module_& m) {
   m.attr("MAX_WHEELS") = kMaxWheels;
+  m.def("wrap_angles", py::vectorize([](double a) { return wrap_angle(a); }), py::arg("angles"),
+        "Angles wrapped to (-pi, pi] (math/angles.hpp), element-wise.");
 
   py::class_<PlanarModeld>(m, "PlanarModel", "Planar kinematic model (Section III): n wheels, 2n links of length l.")
       .def(py::init<int, double>(), py::arg("n"), py::arg("link_length"))
@@ -33,6 +37,42 @@ void bind_model(py::module_& m) {
                                                          to_vector<VectorN<double>>(phi, "phi", self.n())));
           },
           py::arg("head"), py::arg("phi"), "(n, 2) positions of the yaw joints.")
+      .def(
+          "body_lines",
+          [](const PlanarModeld& self, py::handle heads, py::handle phis) {
+            auto h = Array::ensure(heads);
+            auto q = Array::ensure(phis);
+            const int n = self.n();
+            if (!h || h.ndim() != 2 || h.shape(1) != 3) throw std::invalid_argument("heads must have shape (K, 3)");
+            if (!q || q.ndim() != 2 || q.shape(1) != n || q.shape(0) != h.shape(0))
+              throw std::invalid_argument("phis must have shape (K, " + std::to_string(n) + ") with K = len(heads)");
+            const py::ssize_t K = h.shape(0);
+            py::array_t<double> out({K, static_cast<py::ssize_t>(n + 2), static_cast<py::ssize_t>(2)});
+            auto o = out.mutable_unchecked<3>();
+            auto hh = h.unchecked<2>();
+            auto qq = q.unchecked<2>();
+            VectorN<double> phi(n);
+            for (py::ssize_t k = 0; k < K; ++k) {
+              const Vector3<double> head(hh(k, 0), hh(k, 1), hh(k, 2));
+              for (int i = 0; i < n; ++i) phi(i) = qq(k, i);
+              if (!head.allFinite() || !phi.allFinite())
+                throw std::invalid_argument("heads / phis row " + std::to_string(k) + " is not finite");
+              o(k, 0, 0) = head(0);
+              o(k, 0, 1) = head(1);
+              self.walk(head, phi, [&](int i, const Vector2<double>& joint, const Vector2<double>& wheel, double) {
+                o(k, i + 1, 0) = joint(0);
+                o(k, i + 1, 1) = joint(1);
+                if (i == n - 1) {
+                  o(k, n + 1, 0) = wheel(0);
+                  o(k, n + 1, 1) = wheel(1);
+                }
+              });
+            }
+            return out;
+          },
+          py::arg("heads"), py::arg("phis"),
+          "The body's centre line at every row: (K, n + 2, 2), head tip, yaw joints 0..n-1, tail wheel, from heads "
+          "(K, 3) and phis (K, n) (a whole log at once).")
       .def(
           "centre_of_mass",
           [](const PlanarModeld& self, py::handle head, py::handle phi) {
@@ -82,6 +122,34 @@ void bind_model(py::module_& m) {
       py::arg("head_link_in_run") = false,
       "Mode candidates under (i), (ii') and (iii): bool (count, n), true = grounded. With head_link_in_run, (iii) "
       "counts the wheel-less head link in a lifted run at the head end (the reading that gives the paper's 66).");
+
+  const MassModel mass;
+  m.def(
+      "support_margin",
+      [](const PlanarModeld& model, py::handle phi, py::handle grounded, double link_mass, double wheel_mass,
+         double wheel_track) {
+        MassModel mm{link_mass, wheel_mass, wheel_track};
+        mm.validate();
+        return support_margin(model, to_vector<VectorN<double>>(phi, "phi", model.n()), to_grounded(grounded, model.n()),
+                              mm);
+      },
+      py::arg("model"), py::arg("phi"), py::arg("grounded"), py::arg("link_mass") = mass.link_mass,
+      py::arg("wheel_mass") = mass.wheel_mass, py::arg("wheel_track") = mass.wheel_track,
+      "Signed distance [m] from the centre of mass to the edge of the grounded tyres' support polygon at yaw angles "
+      "phi (planar/support_margin.hpp): < 0, the mode tips onto a lifted wheel. Masses [kg], track [m].");
+  m.def(
+      "hull_margin",
+      [](py::handle points, py::handle com) {
+        auto p = Array::ensure(points);
+        if (!p || p.ndim() != 2 || p.shape(1) != 2 || p.shape(0) > 2 * kMaxWheels)
+          throw std::invalid_argument("points must have shape (k, 2), k <= 2 MAX_WHEELS");
+        std::vector<Vector2<double>> pts(p.shape(0));
+        for (py::ssize_t i = 0; i < p.shape(0); ++i) pts[i] = Vector2<double>(p.at(i, 0), p.at(i, 1));
+        return hull_margin(pts.data(), static_cast<int>(pts.size()), to_vector<Vector2<double>>(com, "com", 2));
+      },
+      py::arg("points"), py::arg("com"),
+      "Signed distance [m] from com to the edge of the convex hull of points (k, 2), positive inside; NaN when "
+      "fewer than three points span a hull.");
 }
 
 }  // namespace snakecpp::python

@@ -1,11 +1,10 @@
 // Bindings of the 3D head-and-tail model (cpp/include/snakecpp/spatial/): submodule snakecpp._core.spatial.
-#include "common.hpp"
-#include "snakecpp/spatial/spatial_config.hpp"
-#include "snakecpp/spatial/spatial_controller.hpp"
-#include "snakecpp/spatial/spatial_loop.hpp"
-#include "snakecpp/spatial/spatial_modes.hpp"
-#include "snakecpp/spatial/spatial_model.hpp"
-#include "snakecpp/spatial/spatial_simulator.hpp"
+#include "loop_bindings.hpp"
+#include "snakecpp/control/spatial_controller.hpp"
+#include "snakecpp/math/rpy.hpp"
+#include "snakecpp/spatial/modes.hpp"
+#include "snakecpp/spatial/model.hpp"
+#include "snakecpp/spatial/simulator.hpp"
 
 namespace snakecpp::python {
 
@@ -142,11 +141,13 @@ void bind_spatial(py::module_& parent) {
           "input",
           [](SpatialController& c, py::handle head, py::handle q, py::handle g, py::handle w_d, py::handle w_d_dot) {
             const int nj = c.model().n_j();
-            return input_dict(c.input(v6(head, "head"), vj(q, "phi_bar", nj), to_grounded(g, c.model().n()),
-                                      v12(w_d, "w_d"), v12(w_d_dot, "w_d_dot")));
+            return c.input(v6(head, "head"), vj(q, "phi_bar", nj), to_grounded(g, c.model().n()), v12(w_d, "w_d"),
+                           v12(w_d_dot, "w_d_dot"));
           },
           py::arg("head"), py::arg("phi_bar"), py::arg("grounded"), py::arg("w_d"), py::arg("w_d_dot"),
-          "dict: u, u_raw, stopped, status, error, V_u, V_m, s_min_A, s_min_B.")
+          py::return_value_policy::copy,
+          "Eq. (9) with (20) on the 3D model: head (x, y, z, roll, pitch, yaw) [m, rad], phi_bar (n_j,) [rad], "
+          "grounded bool (n,), w_d and w_d_dot the 12 values of eq. (24). Returns a spatial.ControlInput.")
       .def(
           "subtask_cost",
           [](SpatialController& c, py::handle head, py::handle q, py::handle g) {
@@ -186,69 +187,29 @@ void bind_spatial(py::module_& parent) {
           "(head, phi_bar, slip) after dt with u held.")
       .def_property_readonly("max_drift", &SpatialSimulator::max_drift);
 
-  py::class_<SpatialConfig>(m, "SpatialConfig", "A config with a [spatial] section (spatial_config.hpp).")
-      .def_readonly("n_h", &SpatialConfig::n_h)
-      .def_readonly("n_t", &SpatialConfig::n_t)
-      .def_readonly("pitch", &SpatialConfig::pitch)
-      .def_property_readonly("middle", [](const SpatialConfig& c) { return Eigen::Vector3d(c.middle); })
-      .def_readonly("target_type", &SpatialConfig::target_type)
-      .def_readonly("handle_height", &SpatialConfig::handle_height)
-      .def_readonly("grip_time", &SpatialConfig::grip_time)
-      .def_readonly("distance", &SpatialConfig::distance)
-      .def_readonly("reselect_on_stop", &SpatialConfig::reselect_on_stop)
-      .def_property_readonly("n", [](const SpatialConfig& c) { return c.core.robot.n; })
-      .def_property_readonly("link_length", [](const SpatialConfig& c) { return c.core.robot.link_length; })
-      .def_property_readonly("joint_limit", [](const SpatialConfig& c) { return c.core.robot.joint_limit; })
-      .def_property_readonly("dt", [](const SpatialConfig& c) { return c.core.control.dt; })
-      .def_property_readonly("t_sigma", [](const SpatialConfig& c) { return c.core.control.t_sigma; })
-      .def_property_readonly("duration", &SpatialConfig::duration)
-      .def_property_readonly("steps", &SpatialConfig::steps)
-      .def("model", &SpatialConfig::model)
-      .def("gains", &SpatialConfig::gains)
-      .def("modes", [](const SpatialConfig& c) { return from_modes(c.modes(c.model()), c.core.robot.n); })
-      .def("initial_state", [](const SpatialConfig& c) {
-        const SpatialState s = c.initial_state(c.model());
-        return py::make_tuple(Eigen::VectorXd(s.head), Eigen::VectorXd(s.phi_bar));
-      });
-
-  m.def("load_config", &load_spatial_file, py::arg("path"), "Reads a TOML config with a [spatial] section.");
-  m.def("parse_config", &parse_spatial_text, py::arg("text"), py::arg("source") = "",
-        "Parses TOML text with a [spatial] section.");
-
-  py::class_<SpatialLoop>(m, "SpatialLoop", "The closed loop in ideal kinematics, one control period per step().")
-      .def(py::init([](const SpatialConfig& c) {
-             const SpatialModeld model = c.model();
-             return new SpatialLoop(model, c.gains(), c.modes(model), c.target(model), c.initial_state(model),
-                                    c.loop());
-           }),
-           py::arg("config"))
+  py::class_<SpatialTarget>(m, "Target", "The 3D target of eq. (25): twelve entries, angles along the shorter way.")
       .def(
-          "step",
-          [](SpatialLoop& loop) {
-            const SpatialStepRecord& r = loop.step();
-            const int n = loop.controller().model().n();
-            py::dict d;
-            d["t"] = r.t;
-            d["head"] = Eigen::VectorXd(r.head);
-            d["tail"] = Eigen::VectorXd(r.tail);
-            d["w_d"] = Eigen::VectorXd(r.w_d);
-            d["error"] = Eigen::VectorXd(r.error);
-            d["phi_bar"] = Eigen::VectorXd(r.phi_bar);
-            d["u"] = Eigen::VectorXd(r.u);
-            d["mode"] = r.mode;
-            d["grounded"] = from_grounded(r.grounded, n);
-            d["V_m"] = r.V_m;
-            d["V_u"] = r.V_u;
-            d["stopped"] = r.stopped;
-            d["status"] = std::string(to_string(r.status));
-            d["slip"] = r.slip;
-            return d;
+          "at",
+          [](const SpatialTarget& self, double t) {
+            Vector12<double> w, wd;
+            self.at(t, w, wd);
+            return py::make_tuple(Eigen::VectorXd(w), Eigen::VectorXd(wd));
           },
-          "Advances one period; returns the record of what the controller saw and did.")
-      .def_property_readonly("time", &SpatialLoop::time)
-      .def_property_readonly("max_drift", [](const SpatialLoop& l) { return l.simulator().max_drift(); })
-      .def_property_readonly("candidates", [](const SpatialLoop& l) { return static_cast<int>(l.modes().size()); })
-      .def_property_readonly("end_time", [](const SpatialLoop& l) { return l.target().end_time(); });
+          py::arg("t"), "(w_bar_d, w_bar_d_dot) at time t [s].")
+      .def_property_readonly("end_time", &SpatialTarget::end_time, "the last knot's time [s]");
+
+  m.def(
+      "rotation",
+      [](py::handle rpy) { return Eigen::Matrix3d(rpy_to_rotation(to_vector<Vector3<double>>(rpy, "rpy", 3))); },
+      py::arg("rpy"), "R = Rz(yaw) Ry(pitch) Rx(roll) of (roll, pitch, yaw) [rad] (math/rpy.hpp).");
+  m.def(
+      "rpy",
+      [](const Eigen::Matrix3d& R) { return Eigen::Vector3d(rotation_to_rpy(Matrix3<double>(R))); },
+      py::arg("R"), "(roll, pitch, yaw) of a rotation matrix (math/rpy.hpp).");
+
+  bind_control_input<12>(m, "ControlInput");
+  bind_step_record<12>(m, "StepRecord");
+  bind_loop<SpatialModeld>(m, "3D");
 }
 
 }  // namespace snakecpp::python

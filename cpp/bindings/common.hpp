@@ -11,7 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "snakecpp/types.hpp"
+#include "snakecpp/math/types.hpp"
+#include <utility>
 
 namespace snakecpp::python {
 namespace py = pybind11;
@@ -39,11 +40,23 @@ Vector to_vector(const py::handle& obj, const char* name, int size) {
   return v;
 }
 
-/// A bool array of length n (true = grounded) as a Grounded mask.
+/// Whether every entry of `a` is exactly 0 or 1 (False or True): what a mask may hold.
+inline bool is_mask(const py::array& a) {
+  if (a.dtype().kind() == 'b') return true;
+  auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!d) return false;
+  for (py::ssize_t i = 0; i < d.size(); ++i)
+    if (!(d.data()[i] == 0.0 || d.data()[i] == 1.0)) return false;
+  return true;
+}
+
+/// A bool array of length n (true = grounded) as a Grounded mask; 0/1 numbers are accepted, anything else refused.
 inline Grounded to_grounded(const py::handle& obj, int n) {
-  auto a = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(obj);
-  if (!a || a.ndim() != 1 || a.shape(0) != n)
+  py::array raw = py::array::ensure(obj);
+  if (!raw || raw.ndim() != 1 || raw.shape(0) != n)
     throw std::invalid_argument("grounded must be a bool array of shape (" + std::to_string(n) + ",)");
+  if (!is_mask(raw)) throw std::invalid_argument("grounded must hold booleans or 0/1 (true = grounded)");
+  auto a = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(raw);
   Grounded g;
   for (int i = 0; i < n; ++i) g.set(i, a.at(i));
   return g;
@@ -58,9 +71,11 @@ inline py::array_t<bool> from_grounded(const Grounded& g, int n) {
 
 /// A bool array of shape (count, n) (true = grounded) as mode candidates; an empty set is an error.
 inline std::vector<Grounded> to_modes(const py::handle& obj, int n) {
-  auto a = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(obj);
-  if (!a || a.ndim() != 2 || a.shape(1) != n)
+  py::array raw = py::array::ensure(obj);
+  if (!raw || raw.ndim() != 2 || raw.shape(1) != n)
     throw std::invalid_argument("modes must be a bool array of shape (count, " + std::to_string(n) + ")");
+  if (!is_mask(raw)) throw std::invalid_argument("modes must hold booleans or 0/1 (true = grounded)");
+  auto a = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(raw);
   if (a.shape(0) == 0) throw std::invalid_argument("modes: the candidate set is empty");
   std::vector<Grounded> out(a.shape(0));
   auto r = a.unchecked<2>();
@@ -78,21 +93,57 @@ inline py::array_t<bool> from_modes(const std::vector<Grounded>& modes, int n) {
   return out;
 }
 
-/// A controller evaluation (planar ControlInput or spatial::SpatialControlInput, which share these fields) as
-/// the dict the Python surface returns.
-template <typename Input>
-py::dict input_dict(const Input& in) {
-  py::dict d;
-  d["u"] = Eigen::VectorXd(in.u);
-  d["u_raw"] = Eigen::VectorXd(in.u_raw);
-  d["stopped"] = in.stopped;
-  d["status"] = std::string(to_string(in.status));
-  d["error"] = Eigen::VectorXd(in.error);
-  d["V_u"] = in.V_u;
-  d["V_m"] = in.V_m;
-  d["s_min_A"] = in.s_min_A;
-  d["s_min_B"] = in.s_min_B;
-  return d;
+/// A Python value as TOML value text, for a dotted-key override ({"control.kv": 0.5} -> "0.5").
+/// \throws std::invalid_argument naming the key for a value TOML cannot hold.
+inline std::string toml_text(const py::handle& v, const std::string& key) {
+  if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
+  if (py::isinstance<py::int_>(v)) return std::to_string(v.cast<long long>());
+  if (py::isinstance<py::float_>(v)) {
+    const double d = v.cast<double>();
+    if (!std::isfinite(d)) throw std::invalid_argument("override " + key + ": the value must be finite");
+    return py::repr(v).cast<std::string>();
+  }
+  if (py::isinstance<py::str>(v)) {
+    std::string out = "\"";
+    for (char c : v.cast<std::string>()) {
+      if (c == '"' || c == '\\') out += '\\';
+      if (static_cast<unsigned char>(c) < 0x20) throw std::invalid_argument("override " + key + ": control character");
+      out += c;
+    }
+    return out + "\"";
+  }
+  if (py::isinstance<py::sequence>(v) || py::isinstance<py::array>(v)) {
+    std::string out = "[";
+    bool first = true;
+    for (const py::handle item : py::iter(v)) {
+      out += (first ? "" : ", ") + toml_text(item, key);
+      first = false;
+    }
+    return out + "]";
+  }
+  throw std::invalid_argument("override " + key + ": a " + py::str(py::type::handle_of(v)).cast<std::string>() +
+                              " is not a TOML value (need a bool, int, float, str or list)");
+}
+
+/// Overrides given as a dict {"section.key": value} or a list of "section.key=value" strings (the CLI's --set).
+inline std::vector<std::pair<std::string, std::string>> to_overrides(const py::handle& obj) {
+  std::vector<std::pair<std::string, std::string>> out;
+  if (obj.is_none()) return out;
+  if (py::isinstance<py::dict>(obj)) {
+    for (const auto& [k, v] : obj.cast<py::dict>()) {
+      const std::string key = py::str(k).cast<std::string>();
+      out.emplace_back(key, toml_text(v, key));
+    }
+    return out;
+  }
+  for (const py::handle item : py::iter(obj)) {
+    const std::string s = py::str(item).cast<std::string>();
+    const auto eq = s.find('=');
+    if (eq == std::string::npos)
+      throw std::invalid_argument("override \"" + s + "\" must be section.key=value (e.g. control.kv=0.5)");
+    out.emplace_back(s.substr(0, eq), s.substr(eq + 1));
+  }
+  return out;
 }
 
 }  // namespace snakecpp::python

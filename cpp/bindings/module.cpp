@@ -5,17 +5,18 @@
 namespace snakecpp::python {
 void bind_model(pybind11::module_& m);
 void bind_control(pybind11::module_& m);
-void bind_bench(pybind11::module_& m);
+void bind_config(pybind11::module_& m);
 void bind_dynamixel(pybind11::module_& m);
 void bind_calib(pybind11::module_& m);
 void bind_spatial(pybind11::module_& m);
 }  // namespace snakecpp::python
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "snakecpp C++ core: planar model, modes, controller, simulator";
+  m.doc() = "snakecpp C++ core: planar and 3D models, modes, controller, loop, engines, config, Dynamixel, calibration";
+  m.attr("__version__") = SNAKECPP_VERSION;
   snakecpp::python::bind_model(m);
+  snakecpp::python::bind_config(m);
   snakecpp::python::bind_control(m);
-  snakecpp::python::bind_bench(m);     // submodule snakecpp._core.bench
   snakecpp::python::bind_dynamixel(m);  // submodule snakecpp._core.dynamixel
   snakecpp::python::bind_calib(m);      // submodule snakecpp._core.calib
   snakecpp::python::bind_spatial(m);    // submodule snakecpp._core.spatial

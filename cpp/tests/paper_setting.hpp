@@ -9,8 +9,8 @@
 ///
 /// \warning The paper prints phi(0) with seven entries for a robot with n = 9 wheels (9 joints); the tests, as the
 /// examples (examples/tracking_paper.toml), pad it with two zeros at the tail.
-#include "snakecpp/angles.hpp"
-#include "snakecpp/types.hpp"
+#include "snakecpp/math/angles.hpp"
+#include "snakecpp/math/types.hpp"
 
 namespace snakecpp::test {
 

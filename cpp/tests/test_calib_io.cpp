@@ -186,28 +186,28 @@ TEST(CalibConfig, ParsesSectionsRejectsUnknownKeysAndReadsItsOwnOutput) {
   const std::string base = "[robot]\nn = 8\n[modes]\nn_g = 3\nn_l = 3\n[initial]\nphi = [0.1, 0.2, 0.3, 0.4, 0, 0, 0, 0]\n";
   auto cfg = config::parse(base + "[mocap]\nup_axis = \"z\"\nhead_body = \"H\"\n[calibration]\nhold = "
                                   "[\"link_length\", \"yaw_offsets[2]\"]\nhead_gauge = \"first_offset\"\n");
-  const auto mc = read_mocap_config(cfg);
+  const auto& mc = cfg.mocap;
   EXPECT_EQ(mc.up_axis, "z");
   EXPECT_EQ(mc.head_body, "H");
   EXPECT_EQ(mc.tail_body, "tail");
-  const auto cal = read_calibration_config(cfg);
+  const auto& cal = cfg.calibration;
   EXPECT_EQ(cal.hold.size(), 2u);
   EXPECT_EQ(cal.yaw_offsets.size(), 8u);
   const auto held = held_parameters(cal, 8);
   EXPECT_EQ(held, (std::vector<std::string>{"link_length", "yaw_offsets[0]", "yaw_offsets[2]", "tail_body[2]"}));
-  EXPECT_NE(error_of([&] { read_mocap_config(config::parse(base + "[mocap]\nup = \"y\"\n")); })
+  EXPECT_NE(error_of([&] { (void)config::parse(base + "[mocap]\nup = \"y\"\n"); })
                 .find("unknown key [mocap] up"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { read_mocap_config(config::parse(base + "[mocap]\nup_axis = \"x\"\n")); })
+  EXPECT_NE(error_of([&] { (void)config::parse(base + "[mocap]\nup_axis = \"x\"\n"); })
                 .find("[mocap] up_axis = \"x\" is not allowed"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { read_calibration_config(config::parse(base + "[calibration]\nhold = [\"l\"]\n")); })
+  EXPECT_NE(error_of([&] { (void)config::parse(base + "[calibration]\nhold = [\"l\"]\n"); })
                 .find("hold[0] must be one of"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { read_calibration_config(config::parse(base + "[calibration]\nlos = \"huber\"\n")); })
+  EXPECT_NE(error_of([&] { (void)config::parse(base + "[calibration]\nlos = \"huber\"\n"); })
                 .find("unknown key [calibration] los"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { read_calibration_config(config::parse(base + "[calibration]\nyaw_offsets = [0, 0]\n")); })
+  EXPECT_NE(error_of([&] { (void)config::parse(base + "[calibration]\nyaw_offsets = [0, 0]\n"); })
                 .find("yaw_offsets must have 8 values"),
             std::string::npos);
   // A calibration's own output parses as [calibration] (so a config can include it).
@@ -222,7 +222,7 @@ TEST(CalibConfig, ParsesSectionsRejectsUnknownKeysAndReadsItsOwnOutput) {
   r.frames_used = 10;
   std::ostringstream out;
   write_calibration_toml(out, r, "test");
-  const auto again = read_calibration_config(config::parse(base + out.str()));
+  const auto again = config::parse(base + out.str()).calibration;
   EXPECT_DOUBLE_EQ(again.link_length, 0.07);
   EXPECT_DOUBLE_EQ(again.yaw_offsets[3], 0.04);
   EXPECT_DOUBLE_EQ(again.head_body[0], -0.03);

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "snakecpp/calib/planar_pose.hpp"
-#include "snakecpp/planar_model.hpp"
+#include "snakecpp/planar/model.hpp"
 
 namespace synth {
 

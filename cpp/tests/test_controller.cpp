@@ -5,13 +5,13 @@
 #include <Eigen/LU>
 #include <random>
 
-#include "snakecpp/config/config.hpp"
-#include "snakecpp/control_loop.hpp"
-#include "snakecpp/controller.hpp"
-#include "snakecpp/kinematic_experiment.hpp"
-#include "snakecpp/kinematic_simulator.hpp"
-#include "snakecpp/mode_selection.hpp"
-#include "snakecpp/modes.hpp"
+#include "snakecpp/io/config/config.hpp"
+#include "snakecpp/control/loop.hpp"
+#include "snakecpp/control/two_point_controller.hpp"
+#include "snakecpp/control/setup.hpp"
+#include "snakecpp/planar/simulator.hpp"
+#include "snakecpp/control/mode_selection.hpp"
+#include "snakecpp/planar/modes.hpp"
 #include "paper_setting.hpp"
 
 using namespace snakecpp;
@@ -161,7 +161,7 @@ TEST(Controller, SelectModeIsTheArgmaxOfModeCost) {
 TEST(ModeSelection, ZeroHorizonIsThePaperSelection) {
   PlanarModeld m(9, kL);
   TwoPointController c(m, 8, ControllerGains{});
-  PredictiveModeSelector sel(m, 8, ControllerGains{}, PredictionSettings{0, 0.05, 1, 0, 0});
+  PredictiveModeSelector<PlanarModeld> sel(m, 8, ControllerGains{}, PredictionSettings{0, 0.05, 1, 0, 0});
   const auto modes = candidate_modes(9, 8, ModeRules{});
   const Vector3<double> head(0, 0, kPi<double>);
   const Vector6<double> w0 = c.regulated(head, paper_phi());
@@ -179,7 +179,7 @@ TEST(ModeSelection, HorizonIntegratesModeCost) {
   TwoPointController c(m, 8, ControllerGains{});
   const int steps = 10;
   const double dt = 0.05;
-  PredictiveModeSelector sel(m, 8, ControllerGains{}, PredictionSettings{steps, dt, 1, 0, 0});
+  PredictiveModeSelector<PlanarModeld> sel(m, 8, ControllerGains{}, PredictionSettings{steps, dt, 1, 0, 0});
   const auto modes = candidate_modes(9, 8, ModeRules{});
   const Vector3<double> head(0, 0, kPi<double>);
   const Vector6<double> w0 = c.regulated(head, paper_phi());
@@ -188,7 +188,7 @@ TEST(ModeSelection, HorizonIntegratesModeCost) {
   // kv > 0 moves the joints in the null space even at rest; switch it off for an exact check.
   ControllerGains g;
   g.kv = 0;
-  PredictiveModeSelector still(m, 8, g, PredictionSettings{steps, dt, 1, 0, 0});
+  PredictiveModeSelector<PlanarModeld> still(m, 8, g, PredictionSettings{steps, dt, 1, 0, 0});
   EXPECT_NEAR(still.objective(0.0, RobotState{head, paper_phi()}, modes[3], target), vm * (1 + steps * dt), 1e-9);
 }
 
@@ -206,7 +206,7 @@ relative = true
 w_e = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 t_end = 100.0
 )");
-  ControlLoop loop(cfg);
+  ControlLoop<PlanarModeld> loop(planar_loop_spec(cfg));
   KinematicSimulator sim(loop.model(), 8);
   RobotState s = loop.initial_state();
   s.head(0) += 0.004;  // a 4 mm error in x_h, with the target built from the unperturbed state

@@ -12,16 +12,17 @@
 #include <thread>
 #include <vector>
 
-#include "snakecpp/calib/calib_config.hpp"
-#include "snakecpp/config/config.hpp"
+#include "snakecpp/io/config/config.hpp"
 #include "snakecpp/dynamixel/driver.hpp"
 #include "snakecpp/dynamixel/emulator.hpp"
 #include "snakecpp/firmware/firmware_loop.hpp"
-#include "snakecpp/firmware/simulated_pose.hpp"
-#include "snakecpp/kinematic_experiment.hpp"
+#include "snakecpp/mocap/simulated_pose.hpp"
+#include "snakecpp/control/experiment.hpp"
+#include "snakecpp/control/setup.hpp"
 
 using namespace snakecpp;
 using namespace snakecpp::firmware;
+using namespace snakecpp::mocap;
 
 namespace {
 
@@ -111,9 +112,9 @@ LoopRun run_loop(const std::string& name, const std::string& text, const dynamix
   run.dir = ::testing::TempDir() + "fw_" + name;
   std::filesystem::create_directories(run.dir);
   const config::Config cfg = config::parse(text);
-  BusConfig bus_cfg = read_bus_config(cfg);
+  BusConfig bus_cfg = cfg.bus;
   bus_cfg.latency_allowance = bus_cfg.emulator_latency_allowance;  // as snake-controller --emulate does
-  const calib::MocapConfig mocap = calib::read_mocap_config(cfg);
+  const mocap::MocapConfig& mocap = cfg.mocap;
   const JointMap map(cfg.robot.n, bus_cfg);
   dynamixel::EmulatorOptions eo;
   eo.ids = emu_ids.empty() ? bus_cfg.ids : emu_ids;
@@ -164,12 +165,18 @@ TEST(FirmwareLoop, TracksLikeTheKinematicExperiment) {
   expect_safe(r);
   // The same experiment in ideal kinematics.
   const config::Config cfg = config::parse(text);
-  KinematicExperiment exp(cfg);
+  ControlLoop<PlanarModeld> loop(planar_loop_spec(cfg));
+  KinematicEngine<PlanarModeld> engine(loop.model(), loop.initial_state(), kinematic_engine_options(cfg),
+                                       cfg.control.dt);
   double worst_e = 0, worst_phi = 0, worst_gap = 0;
   const int e0 = column(r, "e_0"), phi0 = column(r, "phi_0");
   ASSERT_GE(e0, 0);
-  for (int k = 0; exp.running(); ++k) {
-    const StepRecord& rec = exp.step();
+  Vector3<double> head;
+  VectorN<double> phi(cfg.robot.n);
+  for (int k = 0; k < cfg.steps(); ++k) {
+    engine.measure(head, phi);
+    const StepRecord& rec = loop.step(head, phi);
+    engine.apply(rec.u, rec.grounded, cfg.control.dt);
     for (int i = 0; i < 6; ++i) {
       worst_e = std::max(worst_e, std::abs(r.rows[k][e0 + i]));
       worst_gap = std::max(worst_gap, std::abs(r.rows[k][e0 + i] - rec.error(i)));
@@ -311,7 +318,7 @@ TEST(FirmwareLoop, SafeStopRetriesALostAcknowledgement) {
   // Torque off and the Goal Velocity read-back get kSafeStopAttempts attempts each: a dropped or corrupted
   // reply does not leave a servo unconfirmed; a servo that is gone costs bounded attempts and is reported.
   const config::Config cfg = config::parse(paper_config(1.0));
-  BusConfig bus_cfg = read_bus_config(cfg);
+  BusConfig bus_cfg = cfg.bus;
   bus_cfg.latency_allowance = bus_cfg.emulator_latency_allowance;
   const JointMap map(cfg.robot.n, bus_cfg);
   dynamixel::EmulatorOptions eo;

@@ -13,10 +13,11 @@
 #include <thread>
 #include <vector>
 
-#include "snakecpp/firmware/udp_pose.hpp"
+#include "snakecpp/mocap/udp_pose.hpp"
 
 using namespace snakecpp;
 using namespace snakecpp::firmware;
+using namespace snakecpp::mocap;
 
 namespace {
 
@@ -69,8 +70,8 @@ bool eventually(P pred) {
   return pred();
 }
 
-calib::MocapConfig udp_config(int port) {
-  calib::MocapConfig m;
+mocap::MocapConfig udp_config(int port) {
+  mocap::MocapConfig m;
   m.source = "udp";
   m.udp_address = "127.0.0.1";
   m.udp_port = port;
@@ -175,7 +176,7 @@ TEST(UdpPoseSource, KeepsTheNewestValidPoseAndCountsRejections) {
 }
 
 TEST(UdpPoseSource, BadAddressOrBusyPortIsAClearError) {
-  calib::MocapConfig m = udp_config(39872);
+  mocap::MocapConfig m = udp_config(39872);
   m.udp_address = "localhost";  // not a numeric IPv4 address
   try {
     UdpPoseSource s(m);

@@ -4,8 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "snakecpp/calib/calib_config.hpp"
-#include "snakecpp/config/config.hpp"
+#include "snakecpp/io/config/config.hpp"
 #include "snakecpp/dynamixel/control_table.hpp"
 #include "snakecpp/firmware/bus_config.hpp"
 #include "snakecpp/firmware/homing.hpp"
@@ -35,7 +34,7 @@ config::Config parse(const std::string& extra) {
 
 std::string error_of(const std::string& text) {
   try {
-    read_bus_config(parse(text));
+    (void)parse(text).bus;
   } catch (const config::ConfigError& e) {
     return e.what();
   }
@@ -111,10 +110,10 @@ TEST(LiftPattern, RejectsBadN) {
 }
 
 TEST(JointMap, NumberingAndRoundTrips) {
-  BusConfig b = read_bus_config(parse(
+  BusConfig b = (parse(
       "[bus]\nids = [11,12,13,14,15,16,17,18,19,20,21,22,23,24,25,26,27]\n"
       "direction = [1,-1,1,-1,1,-1,1,-1,1,-1,1,-1,1,-1,1,-1,-1]\n"
-      "zero_offset = [0.1,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,-0.2]\n"));
+      "zero_offset = [0.1,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,-0.2]\n").bus);
   JointMap m(9, b);
   EXPECT_EQ(m.joints(), 17);
   EXPECT_EQ(m.id(JointMap::yaw_index(0)), 11);    // joint 1 = phi_0
@@ -144,7 +143,7 @@ TEST(JointMap, NumberingAndRoundTrips) {
 }
 
 TEST(BusConfig, DefaultsAndErrors) {
-  const BusConfig b = read_bus_config(parse(""));
+  const BusConfig b = parse("").bus;
   EXPECT_EQ(b.ids.size(), 17u);
   EXPECT_EQ(b.ids.front(), 1);
   EXPECT_EQ(b.ids.back(), 17);
@@ -167,12 +166,12 @@ TEST(BusConfig, DefaultsAndErrors) {
 }
 
 TEST(BusConfig, HomingKeys) {
-  const BusConfig b = read_bus_config(parse(""));
+  const BusConfig b = parse("").bus;
   EXPECT_TRUE(b.homing);
   EXPECT_DOUBLE_EQ(b.homing_speed, 0.3);
   EXPECT_DOUBLE_EQ(b.homing_tolerance, 0.02);
   EXPECT_DOUBLE_EQ(b.homing_timeout, 0.0);
-  EXPECT_FALSE(read_bus_config(parse("[bus]\nhoming = false\n")).homing);
+  EXPECT_FALSE(parse("[bus]\nhoming = false\n").bus.homing);
   EXPECT_NE(error_of("[bus]\nhoming_speed = 0\n").find("[bus] homing_speed = 0 is out of range"), std::string::npos);
   EXPECT_NE(error_of("[bus]\nvelocity_limit = 1.0\nhoming_speed = 2.0\n").find("homing_speed = 2.0"),
             std::string::npos);
@@ -233,16 +232,16 @@ TEST(HomingMove, TimesOutWhenAJointDoesNotMove) {
 }
 
 TEST(MocapConfig, PoseSourceKeysKeepTheCalibrationKeys) {
-  auto m = calib::read_mocap_config(parse("[mocap]\nup_axis = \"z\"\nsource = \"simulated\"\nstale_timeout = 0.2\n"));
+  auto m = parse("[mocap]\nup_axis = \"z\"\nsource = \"simulated\"\nstale_timeout = 0.2\n").mocap;
   EXPECT_EQ(m.up_axis, "z");
   EXPECT_EQ(m.head_body, "head");
   EXPECT_DOUBLE_EQ(m.stale_timeout, 0.2);
   EXPECT_DOUBLE_EQ(m.freeze_at, -1.0);
   try {
-    calib::read_mocap_config(parse("[mocap]\nsource = \"natnet\"\n"));
+    (void)parse("[mocap]\nsource = \"natnet\"\n");
     FAIL() << "accepted an unknown source";
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("[mocap] source = \"natnet\" is not allowed"), std::string::npos);
   }
-  EXPECT_THROW(calib::read_mocap_config(parse("[mocap]\nstale_timeout = 0\n")), config::ConfigError);
+  EXPECT_THROW(parse("[mocap]\nstale_timeout = 0\n"), config::ConfigError);
 }

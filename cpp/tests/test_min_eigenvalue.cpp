@@ -6,9 +6,9 @@
 #include <Eigen/Dense>
 #include <random>
 
-#include "snakecpp/min_eigenvalue.hpp"
-#include "snakecpp/modes.hpp"
-#include "snakecpp/planar_model.hpp"
+#include "snakecpp/math/min_eigenvalue.hpp"
+#include "snakecpp/planar/modes.hpp"
+#include "snakecpp/planar/model.hpp"
 #include "paper_setting.hpp"
 
 using namespace snakecpp;

@@ -8,12 +8,12 @@
 #include <limits>
 #include <vector>
 
-#include "snakecpp/config/config.hpp"
-#include "snakecpp/control_loop.hpp"
-#include "snakecpp/controller.hpp"
-#include "snakecpp/kinematic_simulator.hpp"
-#include "snakecpp/mode_selection.hpp"
-#include "snakecpp/modes.hpp"
+#include "snakecpp/io/config/config.hpp"
+#include "snakecpp/control/setup.hpp"
+#include "snakecpp/control/two_point_controller.hpp"
+#include "snakecpp/planar/simulator.hpp"
+#include "snakecpp/control/mode_selection.hpp"
+#include "snakecpp/planar/modes.hpp"
 #include "paper_setting.hpp"
 
 using namespace snakecpp;
@@ -60,7 +60,7 @@ TEST(ModeSelection, UnstoppedSelectionTakesTheBestModeWithinTheInputLimit) {
   ControllerGains g;
   g.u_lim = sorted[sorted.size() / 2];  // half of the candidates stop
   TwoPointController c(s.model, 8, g);
-  PredictiveModeSelector sel(s.model, 8, g, PredictionSettings{0, 0.05, 1, 0, 0});
+  PredictiveModeSelector<PlanarModeld> sel(s.model, 8, g, PredictionSettings{0, 0.05, 1, 0, 0});
   const RobotState state{s.head, paper_phi()};
   const auto [index, J] = sel.select_unstopped(0.0, state, s.modes, s.target);
   ASSERT_GE(index, 0);
@@ -86,7 +86,7 @@ TEST(ModeSelection, UnstoppedSelectionReportsWhenEveryModeStops) {
   OffTarget s;
   ControllerGains g;
   g.u_lim = 1e-9;
-  PredictiveModeSelector sel(s.model, 8, g, PredictionSettings{0, 0.05, 1, 0, 0});
+  PredictiveModeSelector<PlanarModeld> sel(s.model, 8, g, PredictionSettings{0, 0.05, 1, 0, 0});
   const auto [index, J] = sel.select_unstopped(0.0, RobotState{s.head, paper_phi()}, s.modes, s.target);
   EXPECT_EQ(index, -1);
   EXPECT_EQ(J, -std::numeric_limits<double>::infinity());
@@ -111,7 +111,7 @@ TEST(ControlLoop, ReselectOnStopLeavesTheStopInTheSameStep) {
   for (const bool reselect : {false, true}) {
     auto cfg = config::parse(toml);
     cfg.control.reselect_on_stop = reselect;
-    ControlLoop loop(cfg);
+    ControlLoop<PlanarModeld> loop(planar_loop_spec(cfg));
     const StepRecord& r = loop.step(s.head, paper_phi());
     if (!reselect) {
       EXPECT_TRUE(r.stopped);

@@ -4,7 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "snakecpp/modes.hpp"
+#include "snakecpp/control/best_candidate.hpp"
+#include "snakecpp/planar/modes.hpp"
 
 using namespace snakecpp;
 

@@ -6,9 +6,9 @@
 #include <Eigen/LU>
 #include <random>
 
-#include "snakecpp/angles.hpp"
-#include "snakecpp/modes.hpp"
-#include "snakecpp/planar_model.hpp"
+#include "snakecpp/math/angles.hpp"
+#include "snakecpp/planar/modes.hpp"
+#include "snakecpp/planar/model.hpp"
 #include "paper_setting.hpp"
 
 using namespace snakecpp;

@@ -8,11 +8,11 @@
 #include <random>
 #include <vector>
 
-#include "snakecpp/controller.hpp"
-#include "snakecpp/kinematic_simulator.hpp"
-#include "snakecpp/mode_selection.hpp"
-#include "snakecpp/modes.hpp"
-#include "snakecpp/redundancy.hpp"
+#include "snakecpp/control/two_point_controller.hpp"
+#include "snakecpp/planar/simulator.hpp"
+#include "snakecpp/control/mode_selection.hpp"
+#include "snakecpp/planar/modes.hpp"
+#include "snakecpp/control/redundancy.hpp"
 
 // Counting allocator for this test binary: the step under test must not touch the heap.
 #include "allocation_counter.hpp"

@@ -5,11 +5,10 @@
 #include <cmath>
 #include <random>
 
-#include "snakecpp/spatial/spatial_config.hpp"
-#include "snakecpp/spatial/spatial_controller.hpp"
-#include "snakecpp/spatial/spatial_loop.hpp"
-#include "snakecpp/spatial/spatial_modes.hpp"
-#include "snakecpp/spatial/spatial_simulator.hpp"
+#include "snakecpp/control/setup.hpp"
+#include "snakecpp/control/spatial_controller.hpp"
+#include "snakecpp/spatial/modes.hpp"
+#include "snakecpp/spatial/simulator.hpp"
 #include "paper_setting.hpp"
 
 using namespace snakecpp;
@@ -181,28 +180,33 @@ TEST(SpatialSimulator, RaisedJointsFollowCommandsAndGroundedWheelsDoNotSlip) {
   }
 }
 
-TEST(SpatialLoop, HandcartExampleHoldsTheHandleAndTracks) {
-  const SpatialConfig sc = load_spatial_file(std::string(SNAKECPP_SOURCE_DIR) + "/examples/handcart.toml");
-  const SpatialModeld m = sc.model();
+TEST(ControlLoop3D, HandcartExampleHoldsTheHandleAndTracks) {
+  const config::Config cfg = config::load_file(std::string(SNAKECPP_SOURCE_DIR) + "/examples/handcart.toml");
+  ControlLoop<SpatialModeld> loop(spatial_loop_spec(cfg));
+  const SpatialModeld& m = loop.model();
   ASSERT_EQ(m.n(), 15);
   ASSERT_EQ(m.n_j(), 21);
-  SpatialLoop loop(m, sc.gains(), sc.modes(m), sc.target(m), sc.initial_state(m), sc.loop());
+  KinematicEngine<SpatialModeld> engine(m, loop.initial_state(), kinematic_engine_options(cfg), cfg.control.dt);
   double worst_pos = 0, worst_ang = 0, worst_rel = 0;
   int stops = 0;
   // Relative pose of the tail in the head frame once gripped: it must not change while the cart is pushed.
   Eigen::Vector3d rel0 = Eigen::Vector3d::Zero();
   bool have_rel = false;
-  for (int k = 0; k < sc.steps(); ++k) {
-    const SpatialStepRecord& r = loop.step();
+  Vector6<double> head;
+  JointVector<double> q(m.n_j());
+  for (int k = 0; k < cfg.steps(); ++k) {
+    engine.measure(head, q);
+    const auto& r = loop.step(head, q);
     ASSERT_TRUE(r.u.allFinite());
+    engine.apply(r.u, r.grounded, cfg.control.dt);
     stops += r.stopped;
     for (int a = 0; a < 12; ++a) {
       if (a % 6 < 3) worst_pos = std::max(worst_pos, std::abs(r.error(a)));
       else worst_ang = std::max(worst_ang, std::abs(r.error(a)));
     }
-    if (r.t >= sc.grip_time) {
-      const Matrix3<double> Rh = rpy_to_rotation<double>(Vector3<double>(r.head.tail<3>()));
-      const Eigen::Vector3d rel = Rh.transpose() * (r.tail.head<3>() - r.head.head<3>());
+    if (r.t >= cfg.target.grip_time) {
+      const Matrix3<double> Rh = rpy_to_rotation<double>(Vector3<double>(r.w.segment<3>(3)));
+      const Eigen::Vector3d rel = Rh.transpose() * (r.w.segment<3>(6) - r.w.head<3>());
       if (!have_rel) {
         rel0 = rel;
         have_rel = true;
@@ -210,22 +214,22 @@ TEST(SpatialLoop, HandcartExampleHoldsTheHandleAndTracks) {
       worst_rel = std::max(worst_rel, (rel - rel0).norm());
     }
   }
-  const SpatialState& s = loop.state();
+  const SpatialState& s = engine.state();
   const Vector12<double> w = m.regulated(s.head, s.phi_bar);
   // Measured with this config: position errors <= 1.3 mm, angles <= 1.0e-3 rad, relative pose within 1.7 mm,
-  // 2 stopped steps of 1200; the bounds leave a factor 2 to 3.
+  // a few stopped steps of 1200; the bounds leave a factor 2 to 3.
   EXPECT_LT(worst_pos, 3e-3);
   EXPECT_LT(worst_ang, 3e-3);
   EXPECT_LT(worst_rel, 4e-3);
   EXPECT_LT(stops, 10);
-  const SpatialState s0 = sc.initial_state(m);
-  EXPECT_NEAR(w(0), m.regulated(s0.head, s0.phi_bar)(0) + sc.distance, 3e-3);  // pushed 0.5 m ahead
-  EXPECT_NEAR(w(6), m.regulated(s0.head, s0.phi_bar)(6) + sc.distance, 3e-3);
+  const SpatialState& s0 = loop.initial_state();
+  EXPECT_NEAR(w(0), m.regulated(s0.head, s0.phi_bar)(0) + cfg.target.distance, 3e-3);  // pushed 0.5 m ahead
+  EXPECT_NEAR(w(6), m.regulated(s0.head, s0.phi_bar)(6) + cfg.target.distance, 3e-3);
   EXPECT_NEAR(w(2), 0.16, 3e-3);  // the handle height
   EXPECT_NEAR(w(8), 0.16, 3e-3);
-  EXPECT_LT(loop.simulator().max_drift(), 1e-9);
+  EXPECT_LT(engine.simulator().max_drift(), 1e-9);
   std::printf("handcart: worst position error %.3g m, angle %.3g rad, relative pose %.3g m, stops %d of %d, "
-              "drift %.3g\n", worst_pos, worst_ang, worst_rel, stops, sc.steps(), loop.simulator().max_drift());
+              "drift %.3g\n", worst_pos, worst_ang, worst_rel, stops, cfg.steps(), engine.simulator().max_drift());
 }
 
 TEST(SpatialConfig, ErrorsNameTheKey) {
@@ -237,27 +241,38 @@ duration = 10.0
 [initial]
 phi = [0.0, 0.0, 0.0, 0.3, 0.4, 0.3, 0.5, 0.2, 0.4, 0.3, 0.4, 0.2, 0.0, 0.0, 0.0]
 )";
-  auto expect_error = [&](const std::string& spatial, const std::string& needle) {
+  auto expect_error = [&](const std::string& spatial, const std::string& needle, const std::string& control = "") {
     try {
-      parse_spatial_text(base + spatial);
+      std::string text = base;
+      text.replace(text.find("duration = 10.0"), 15, "duration = 10.0\n" + control);
+      (void)spatial_loop_spec(config::parse(text + spatial));
       ADD_FAILURE() << "no error for " << spatial;
     } catch (const config::ConfigError& e) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };
-  expect_error("", "[spatial] is missing");
+  expect_error("", "has no [spatial] section");
   expect_error("[spatial]\nn_h = 3\nn_t = 3\n", "[spatial] pitch is required");
   expect_error("[spatial]\npitch = [0.1, 0.2]\n", "[spatial] pitch must have 6 values");
   expect_error("[spatial]\npitch = [0, 0, 0, 0, 0, 2.0]\n", "[spatial] pitch[5] = 2 is out of range");
   expect_error("[spatial]\nn_h = 15\npitch = []\n", "[spatial] n_h = 15 is out of range");
   expect_error("[spatial]\npitch = [0, 0, 0, 0, 0, 0]\nbogus = 1\n", "unknown key [spatial] bogus");
-  expect_error("[spatial]\npitch = [0, 0, 0, 0, 0, 0]\nKp = [1, 2]\n", "[spatial] Kp must have 12 values");
-  expect_error("[spatial]\npitch = [0, 0, 0, 0, 0, 0]\ntarget = \"circle\"\n", "[spatial] target = \"circle\" is not allowed");
-  expect_error("[spatial]\npitch = [0, 0, 0, 0, 0, 0]\ntarget = \"waypoints\"\ntimes = [1.0]\n",
-               "[spatial] points must have one 12-vector per time");
+  expect_error("[spatial]\npitch = [0, 0, 0, 0, 0, 0]\n", "[control] Kp must have 12 values", "Kp = [1, 2]");
+  // The keys that moved out of [spatial] name their new place.
+  expect_error("[spatial]\npitch = [0, 0, 0, 0, 0, 0]\nKp = 4.0\n", "use [control] Kp");
+  expect_error("[spatial]\npitch = [0, 0, 0, 0, 0, 0]\ntarget = \"handcart\"\n", "use [target] type");
+  expect_error("[spatial]\npitch = [0, 0, 0, 0, 0, 0]\nreselect_on_stop = true\n", "use [control] reselect_on_stop");
+  expect_error("[spatial]\npitch = [0, 0, 0, 0, 0, 0]\n[target]\ntype = \"circle\"\n",
+               "[target] type = \"circle\" is not allowed");
+  expect_error("[spatial]\npitch = [0, 0, 0, 0, 0, 0]\n[target]\ntype = \"waypoints\"\ntimes = [1.0]\n",
+               "[target] points must have one 12-vector per time");
+  expect_error("[spatial]\npitch = [0, 0, 0, 0, 0, 0]\n[target]\ntype = \"linear\"\n", "\"linear\" is planar");
+  expect_error("[spatial]\npitch = [0, 0, 0, 0, 0, 0]\n[modes]\nmin_support_margin = 0.01\n",
+               "min_support_margin is planar only");
   expect_error("[spatial]\nn_h = 7\nn_t = 7\npitch = [0,0,0,0,0,0,0,0,0,0,0,0,0,0]\n", "grounded middle");
-  const SpatialConfig ok = parse_spatial_text(base + "[spatial]\npitch = [-0.5, 0, 0.5, 0.5, 0, -0.5]\n");
-  EXPECT_EQ(ok.n_h, 3);
+  const config::Config ok = config::parse(base + "[spatial]\npitch = [-0.5, 0, 0.5, 0.5, 0, -0.5]\n");
+  EXPECT_EQ(ok.spatial->n_h, 3);
   EXPECT_EQ(ok.steps(), 200);
-  EXPECT_EQ(ok.initial_phi_bar(ok.model())(17), 0.5);
+  const auto spec = spatial_loop_spec(ok);
+  EXPECT_EQ(spec.initial.phi_bar(17), 0.5);
 }

@@ -5,8 +5,8 @@
 #include <Eigen/QR>
 #include <random>
 
-#include "snakecpp/planar_model.hpp"
-#include "snakecpp/spatial/spatial_model.hpp"
+#include "snakecpp/planar/model.hpp"
+#include "snakecpp/spatial/model.hpp"
 #include "paper_setting.hpp"
 
 using namespace snakecpp;

@@ -1,29 +1,36 @@
 """snakecpp: simultaneous two-point control of wheeled snake robots.
 
-The numerics live in the C++ core (``snakecpp._core``); this package re-exports it and adds the
-experiment runner, logs, plots and the command line.
+The numerics live in the C++ core (``snakecpp._core``); this package re-exports it and adds the experiment runner,
+logs, plots and the command line.
 
     import snakecpp as sc
     m = sc.PlanarModel(n=9, link_length=0.0685)
     A, B = m.head_constraints(head, phi)
     At, Bt = m.two_point_matrices(head, phi, grounded, wheel=8)
+    summary = sc.simulate("examples/tracking.toml", "runs/tracking")
 """
 from ._core import (  # noqa: F401
     MAX_WHEELS,
     Config,
+    ConfigKey,
+    ControlInput,
     ControlLoop,
+    ControllerGains,
+    Engine,
+    KinematicEngine,
     KinematicSimulator,
-    LogWriter,
     PlanarModel,
     PredictiveModeSelector,
     StepRecord,
     Target,
     TwoPointController,
+    __version__,
     candidate_modes,
-    load_config,
-    log_columns,
+    config_schema,
+    hull_margin,
     parse_config,
-    run_kinematic,
+    run_experiment,
+    support_margin,
+    wrap_angles,
 )
-
-__version__ = "0.1.0"
+from .experiment import load_config, simulate  # noqa: F401

@@ -16,7 +16,6 @@ from __future__ import annotations
 import numpy as np
 
 
-
 def body_outline(head, phi, link_length: float) -> tuple[np.ndarray, np.ndarray]:
     """The chain at one instant: the polyline head tip -> yaw joints -> tail wheel (one step of `outlines`), and the
     n wheel axles: wheel i < n - 1 halfway between yaw joints i and i + 1, the tail wheel at the rear end."""
@@ -25,19 +24,14 @@ def body_outline(head, phi, link_length: float) -> tuple[np.ndarray, np.ndarray]
 
 
 def outlines(x_h, y_h, theta_h, phi: np.ndarray, link_length: float) -> np.ndarray:
-    """body_outline for every step of a log at once, (steps, n + 2, 2), in plain NumPy: yaw joint 0 is l behind the
-    tip along theta_h, yaw joint i + 1 is 2 l behind yaw joint i along theta_i = theta_h + sum_{j<=i} phi_j, and the
-    tail wheel is l behind the last yaw joint (DESIGN.md). Each unit (two links, pitch joint at 0) is straight from
-    its yaw joint through its wheel, so this polyline is the whole centre line (tested against PlanarModel)."""
+    """body_outline for every step of a log at once, (steps, n + 2, 2): the forward kinematics of the C++ model
+    (PlanarModel.body_lines). Each unit (two links, pitch joint at 0) is straight from its yaw joint through its
+    wheel, so this polyline is the whole centre line."""
+    from . import _core
+
     phi = np.atleast_2d(np.asarray(phi, float))
-    theta = np.asarray(theta_h, float).reshape(-1, 1) + np.cumsum(phi, axis=1)            # (K, n)
-    back = -link_length * np.stack([np.cos(theta), np.sin(theta)], axis=-1)                 # l behind, per unit
-    tip = np.stack([np.asarray(x_h, float).reshape(-1), np.asarray(y_h, float).reshape(-1)], axis=-1)
-    th = np.asarray(theta_h, float).reshape(-1)
-    joint0 = tip - link_length * np.stack([np.cos(th), np.sin(th)], axis=-1)
-    joints = joint0[:, None, :] + np.concatenate([np.zeros_like(back[:, :1]), np.cumsum(2 * back[:, :-1], axis=1)], 1)
-    tail = joints[:, -1] + back[:, -1]
-    return np.concatenate([tip[:, None], joints, tail[:, None]], axis=1)
+    heads = np.column_stack([np.asarray(v, float).reshape(-1) for v in (x_h, y_h, theta_h)])
+    return np.asarray(_core.PlanarModel(phi.shape[1], link_length).body_lines(heads, phi))
 
 
 def self_crossings(lines: np.ndarray) -> np.ndarray:

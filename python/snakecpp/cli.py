@@ -1,6 +1,6 @@
 """The ``snakecpp`` command line.
 
-    snakecpp simulate CONFIG.toml --out DIR [--engine kinematic|mujoco]
+    snakecpp simulate CONFIG.toml --out DIR [--engine kinematic|mujoco] [--set section.key=value ...]
     snakecpp plot DIR
     snakecpp compare DIR_A DIR_B ... --out compare.png
     snakecpp candidates --n 9 --wheel 8 --n-g 4 --n-l 4 --n-c 2
@@ -39,7 +39,10 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("simulate", help="run an experiment, write DIR/log.csv and DIR/summary.json")
     s.add_argument("config", help="TOML config (see examples/)")
     s.add_argument("--out", required=True, help="output directory")
-    s.add_argument("--engine", default="kinematic", choices=["kinematic", "mujoco"])
+    s.add_argument("--engine", default=None, choices=["kinematic", "mujoco"],
+                   help="the engine (default: the config's [engine] type, else kinematic)")
+    s.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                   help="override one config key (TOML value), e.g. --set control.kv=0.5; repeatable")
     s.add_argument("--quiet", action="store_true", help="no progress bar")
 
     s = sub.add_parser("plot", help="draw the paper's figure panels from DIR/log.csv")
@@ -56,6 +59,14 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--n-g", type=_positive_int, default=4)
     s.add_argument("--n-l", type=_positive_int, default=4)
     s.add_argument("--n-c", type=_positive_int, default=2)
+    s.add_argument("--head-link-in-run", action="store_true",
+                   help="(iii) counts the wheel-less head link in a lifted run at the head end (the paper's 66)")
+
+    s = sub.add_parser("keys", help="list the config keys: type, default, allowed values, meaning",
+                       description="Every key of the config schema (docs/configuration.md), e.g. `snakecpp keys "
+                                   "control`.")
+    s.add_argument("section", nargs="?", help="one section (robot, control, modes, ...); default: all")
+    s.add_argument("--markdown", action="store_true", help="the tables of docs/configuration.md")
 
     try:  # the calibration adds its own sub-command when it is built
         from . import calibrate
@@ -72,7 +83,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "simulate":
             from .experiment import simulate
 
-            summary = simulate(args.config, args.out, engine=args.engine, progress=not args.quiet)
+            summary = simulate(args.config, args.out, engine=args.engine, progress=not args.quiet,
+                               overrides=args.overrides)
             keys = ["candidates", "distinct_modes", "max_position_error_after_settle",
                     "max_orientation_error_after_settle", "max_abs_phi", "steps_over_joint_limit", "steps_stopped",
                     "fraction_stopped", "steps_self_crossing", "wall_time",
@@ -82,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
             print(json.dumps({k: summary[k] for k in keys if k in summary}, indent=2))
         elif args.command == "plot":
             if _is_handcart_run(args.run_dir):
-                from .mujoco.handcart import plot_handcart
+                from .mujoco.handcart.plots import plot_handcart
 
                 files = plot_handcart(args.run_dir)
             else:
@@ -101,11 +113,15 @@ def main(argv: list[str] | None = None) -> int:
             from . import candidate_modes
 
             wheel = args.n - 1 if args.wheel == -1 else args.wheel
-            modes = candidate_modes(args.n, wheel, args.n_g, args.n_l, args.n_c)
+            modes = candidate_modes(args.n, wheel, args.n_g, args.n_l, args.n_c, args.head_link_in_run)
             print(len(modes))
+        elif args.command == "keys":
+            from . import schema
+
+            print(schema.markdown() if args.markdown else schema.text(args.section))
         elif args.command == "calibrate":
             return args.func(args)
-    except (ValueError, FileNotFoundError) as e:
+    except (ValueError, FileNotFoundError, OSError, RuntimeError) as e:
         print(f"snakecpp {args.command}: error: {e}", file=sys.stderr)
         return 2
     return 0

@@ -1,18 +1,25 @@
-"""Running experiments: ``snakecpp simulate CONFIG --out DIR``.
+"""Running experiments: ``snakecpp simulate CONFIG --out DIR`` and ``snakecpp.simulate(...)``.
 
-The kinematic engine runs the whole loop in C++ (``_core.run_kinematic``), writing log.csv row by row; this module
-adds the progress bar, the summary and the choice of engine.
+One runner for every config: planar or 3D (a [spatial] section), on the kinematic engine (C++) or on MuJoCo (a
+Python engine driven by the same C++ loop). The loop, the engine stepping and log.csv are C++
+(``_core.run_experiment``); this module picks the engine, shows the progress and writes the summary.
+
+    import snakecpp as sc
+    summary = sc.simulate("examples/tracking.toml", "runs/tracking")                    # the config's engine
+    summary = sc.simulate("examples/caging.toml", "runs/caging-mj", engine="mujoco")
+    summary = sc.simulate("examples/tracking.toml", "runs/kv", overrides={"control.kv": 0.5})
 """
 from __future__ import annotations
 
 import sys
 import time
 from pathlib import Path
+from typing import Any, Mapping, Optional, Sequence
 
 from . import _core
-from .body import count_self_crossings
 from .logs import read_log, summarize, write_summary
 
+#: The engines `simulate` knows.
 ENGINES = ("kinematic", "mujoco")
 
 
@@ -42,47 +49,78 @@ class Progress:
         self.stream.flush()
 
 
-def load_config(path: str | Path) -> _core.Config:
-    """Reads and checks a config file (ValueError names the bad key and its range)."""
+Overrides = Optional[Mapping[str, Any] | Sequence[str]]
+
+
+def load_config(path: str | Path, overrides: Overrides = None) -> _core.Config:
+    """Reads and checks a config file (ValueError names the bad key and its range). ``overrides``:
+    ``{"control.kv": 0.5}`` or ``["control.kv=0.5"]``, applied before the check."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"config file not found: {path}")
-    return _core.load_config(str(path))
+    return _core.load_config(str(path), overrides)
 
 
-def simulate(config: str | Path, out: str | Path, engine: str = "kinematic", progress: bool = True) -> dict:
-    """Runs one experiment and writes ``out/log.csv`` and ``out/summary.json``; returns the summary."""
+def make_loop(cfg: _core.Config):
+    """The C++ control loop of a config: ``_core.ControlLoop`` (planar) or ``_core.spatial.ControlLoop`` (3D)."""
+    return (_core.spatial if cfg.is_spatial else _core).ControlLoop(cfg)
+
+
+def make_engine(cfg: _core.Config, loop, engine: str, out: Path):
+    """The engine that runs `loop`: the C++ kinematic engine, or a MuJoCo engine (imported only when asked for)."""
+    if engine == "kinematic":
+        return (_core.spatial if cfg.is_spatial else _core).KinematicEngine(loop, cfg)
+    from .mujoco import make_engine as make_mujoco_engine
+
+    return make_mujoco_engine(cfg, loop, out)
+
+
+def simulate(config: str | Path, out: str | Path, engine: Optional[str] = None, progress: bool = True,
+             overrides: Overrides = None) -> dict:
+    """Runs one experiment and writes ``out/log.csv`` and ``out/summary.json``; returns the summary.
+
+    ``engine``: "kinematic" or "mujoco"; default the config's ``[engine] type``. ``overrides`` as for
+    :func:`load_config`. A failed log write, an engine error or a bad config raises (ValueError names a bad key).
+    """
+    cfg = load_config(config, overrides)
+    engine = engine or cfg.engine.type
     if engine not in ENGINES:
         raise ValueError(f"engine = {engine!r} is not allowed: need one of {', '.join(ENGINES)}")
-    cfg = load_config(config)
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out}: exists and is not a directory")
     out.mkdir(parents=True, exist_ok=True)
     log_path = out / "log.csv"
+    loop = make_loop(cfg)
+    eng = make_engine(cfg, loop, engine, out)
     bar = Progress(f"{engine} {Path(config).name}") if progress else None
-    if cfg.section("spatial"):  # the 3D head-and-tail model of the appendix (snakecpp.spatial, the handcart)
-        from .spatial import simulate_handcart
-
-        summary = simulate_handcart(config, out, engine=engine, progress=bar if engine == "mujoco" else None)
-        if bar:
-            bar.close()
-        return summary
+    run = _core.spatial.run_experiment if cfg.is_spatial else _core.run_experiment
     t0 = time.perf_counter()
-    if engine == "kinematic":
-        candidates = _core.run_kinematic(cfg, str(log_path), bar, 20)
-    else:
-        from .mujoco import engine as mj_engine  # imported only when asked for
-
-        candidates = mj_engine.run(cfg, log_path, progress=bar)
+    run(loop, eng, str(log_path), cfg.steps, bar, 20)
     wall = time.perf_counter() - t0
     if bar:
         bar.close()
     log = read_log(log_path)
-    summary = summarize(log, candidates=candidates, joint_limit=cfg.joint_limit, wall_time=wall)
+    summary = summarize(log, candidates=len(loop.modes), joint_limit=cfg.joint_limit, wall_time=wall, dt=cfg.dt)
+    if cfg.is_spatial:
+        from .spatial import model_of, summarize_spatial
+
+        grip = cfg.target.grip_time if cfg.target.type == "handcart" else 0.0
+        summary.update(summarize_spatial(log, model_of(cfg), grip))
+        summary["simulator_max_drift"] = float(eng.max_drift) if engine == "kinematic" else None
+    else:
+        from .body import count_self_crossings
+
+        crossings, first = count_self_crossings(log["x_h"], log["y_h"], log["theta_h"], log.phi, cfg.link_length)
+        summary["steps_self_crossing"] = crossings  # the model ignores the body's extent (snakecpp.body)
+        summary["first_time_self_crossing"] = float(log["t"][first]) if first is not None else None
+    if hasattr(eng, "finish"):  # a MuJoCo engine's own numbers (slip, object, grip); it writes mujoco.json
+        summary.update(eng.finish(log))
     summary["engine"] = engine
+    summary["model"] = "spatial" if cfg.is_spatial else "planar"
     summary["config"] = str(config)
     summary["link_length"] = cfg.link_length  # lets `snakecpp plot` draw the body from the log alone
-    crossings, first = count_self_crossings(log["x_h"], log["y_h"], log["theta_h"], log.phi, cfg.link_length)
-    summary["steps_self_crossing"] = crossings  # the model ignores the body's extent (snakecpp.body)
-    summary["first_time_self_crossing"] = float(log["t"][first]) if first is not None else None
+    summary["version"] = _core.__version__
+    summary["resolved_config"] = cfg.to_toml()  # the run reproduces from its summary alone
     write_summary(summary, out / "summary.json")
     return summary

@@ -1,6 +1,6 @@
 """Send head poses to `snake-controller` as SNKP datagrams over UDP ([mocap] source = "udp").
 
-The format (little endian, one pose per datagram; docs/firmware.md, cpp/include/snakecpp/firmware/udp_pose.hpp):
+The format (little endian, one pose per datagram; docs/firmware.md, cpp/include/snakecpp/mocap/udp_pose.hpp):
 
     offset  size  field
     0       4     magic b"SNKP"

@@ -1,8 +1,10 @@
-"""MuJoCo physics bench for snakecpp (issue 5): MJCF generation, the simulated robot, offscreen frames.
+"""The MuJoCo physics benches of snakecpp: MJCF generation, the simulated robots, and the engines that put them
+behind the C++ loop (``snakecpp simulate --engine mujoco``), planar and 3D (the handcart).
 
 ``import mujoco`` happens only inside this subpackage, so ``import snakecpp`` works without it.
 
     from snakecpp.mujoco import MujocoRobot, RobotParams, ObjectParams, build_mjcf, pitch_targets
+    engine = make_engine(cfg, loop, out_dir)     # what snakecpp.simulate(..., engine="mujoco") runs
 """
 import ctypes.util as _ctypes_util
 import os as _os
@@ -26,6 +28,17 @@ choose_gl_backend()
 from .engine import ENCODER_RESOLUTION, MujocoRobot  # noqa: E402,F401
 from .lifting import pitch_targets, planar_wheels  # noqa: E402,F401
 from .model import ObjectParams, RobotParams, build_mjcf  # noqa: E402,F401
+from .planar_engine import MujocoPlanarEngine  # noqa: E402,F401
+
+
+def make_engine(cfg, loop, out_dir):
+    """The MuJoCo engine of a config: the handcart bench for a 3D config, the planar bench otherwise."""
+    if cfg.is_spatial:
+        from .handcart import HandcartEngine
+
+        return HandcartEngine(cfg, loop, out_dir)
+    return MujocoPlanarEngine(cfg, loop, out_dir)
+
 
 __all__ = ["MujocoRobot", "RobotParams", "ObjectParams", "build_mjcf", "pitch_targets", "planar_wheels",
-           "ENCODER_RESOLUTION", "choose_gl_backend"]
+           "ENCODER_RESOLUTION", "choose_gl_backend", "make_engine", "MujocoPlanarEngine"]

@@ -60,12 +60,14 @@ class MujocoRobot(PhysicsRobot):
         mocap_noise: float = 0.001,
         mocap_angle_noise: float = 0.002,
         quantize_encoders: bool = True,
+        mocap_latency: float = 0.0,
     ) -> None:
-        """Builds the model. ``mocap_noise`` [m] and ``mocap_angle_noise`` [rad] are standard deviations."""
+        """Builds the model. ``mocap_noise`` [m] and ``mocap_angle_noise`` [rad] are standard deviations;
+        ``mocap_latency`` [s] the age of the sample the controller reads."""
         self.params = params if params is not None else RobotParams()
         self.obj = obj
         self.n = n = self.params.n
-        self._init_sensing(seed, mocap_rate, mocap_noise, mocap_angle_noise, quantize_encoders)
+        self._init_sensing(seed, mocap_rate, mocap_noise, mocap_angle_noise, quantize_encoders, mocap_latency)
         self._load(build_mjcf(self.params, obj))
         m = self.model
         self.object_body = int(self._name_ids(mujoco.mjtObj.mjOBJ_BODY, ["object"])[0]) if obj is not None else -1
@@ -274,8 +276,3 @@ class MujocoRobot(PhysicsRobot):
         return float(self.data.site_xpos[self.head_site][2])
 
 
-def run(cfg, log_path, progress=None, **options):
-    """``snakecpp simulate CONFIG --engine mujoco``: see :func:`snakecpp.mujoco.runner.run`."""
-    from .runner import run as _run
-
-    return _run(cfg, log_path, progress=progress, **options)

@@ -26,19 +26,15 @@ import numpy as np
 
 
 def planar_wheels(n: int, link_length: float, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Wheel axle positions (n, 2) and headings (n,) with the head tip at the origin, theta_h = 0."""
+    """Wheel axle positions (n, 2) and headings (n,) with the head tip at the origin, theta_h = 0 (the C++ model's
+    forward kinematics, PlanarModel.wheel_poses)."""
+    from .. import _core
+
     phi = np.asarray(phi, dtype=float)
     if phi.shape != (n,):
         raise ValueError(f"phi has shape {phi.shape}, expected ({n},)")
-    l = link_length
-    theta = np.cumsum(phi)
-    e = np.stack([np.cos(theta), np.sin(theta)], axis=1)
-    joint = np.array([-l, 0.0])
-    wheels = np.empty((n, 2))
-    for i in range(n):
-        wheels[i] = joint - l * e[i]
-        joint = joint - 2 * l * e[i]
-    return wheels, theta
+    poses = np.asarray(_core.PlanarModel(n, link_length).wheel_poses(np.zeros(3), phi))
+    return poses[:, :2].copy(), poses[:, 2].copy()
 
 
 def pitch_targets(
@@ -146,58 +142,3 @@ def pitch_targets_tyres(
             break
         weight[low] *= 4.0
     return np.clip(x[3:], -limit, limit), z.reshape(n, 2)
-
-
-def _hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull (counter-clockwise, Andrew's monotone chain) of 2-D points."""
-    pts = np.unique(np.asarray(points, dtype=float), axis=0)
-    if len(pts) < 3:
-        return pts
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower, upper = [], []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    for p in pts[::-1]:
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
-
-
-def support_margin(n: int, link_length: float, phi: np.ndarray, grounded: np.ndarray, track: float,
-                   link_mass: float = 1.0, wheel_mass: float = 0.0) -> float:
-    """Signed distance [m] from the centre of mass to the edge of the support polygon of the grounded tyres.
-
-    Positive: inside (the mode can stand on its grounded wheels); negative: the body tips onto a lifted wheel,
-    whatever the pitch joints do. Links are uniform rods of ``link_mass``, tyres point masses of ``wheel_mass``;
-    geometry of the planar model (pitch angles taken as zero), head tip at the origin with theta_h = 0.
-    """
-    g = np.asarray(grounded, dtype=bool)
-    wheels, theta = planar_wheels(n, link_length, phi)
-    e = np.stack([np.cos(theta), np.sin(theta)], axis=1)
-    left = np.stack([-e[:, 1], e[:, 0]], axis=1)
-    l = link_length
-    joints = wheels + l * e  # yaw joint i is l ahead of wheel i along theta_i
-    mids = [np.array([-l / 2, 0.0])]  # head link: tip (origin) -> yaw joint 0 at (-l, 0)
-    for i in range(n):
-        mids.append(joints[i] - 0.5 * l * e[i])
-        if i + 1 < n:
-            mids.append(wheels[i] - 0.5 * l * e[i])
-    tyres = np.concatenate([wheels + track * left, wheels - track * left])
-    com = (link_mass * np.sum(mids, axis=0) + 2 * wheel_mass * wheels.sum(axis=0)) / (
-        link_mass * len(mids) + 2 * wheel_mass * n)
-    hull = _hull(np.concatenate([wheels[g] + track * left[g], wheels[g] - track * left[g]]))
-    if len(hull) < 3:
-        return -float(np.min(np.linalg.norm(tyres - com, axis=1)))
-    best = np.inf
-    for i in range(len(hull)):
-        a, b = hull[i], hull[(i + 1) % len(hull)]
-        edge = b - a
-        normal = np.array([edge[1], -edge[0]]) / np.linalg.norm(edge)  # outward for a CCW hull
-        best = min(best, -float((com - a) @ normal))
-    return best

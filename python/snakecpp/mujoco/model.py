@@ -2,7 +2,7 @@
 
 The model is generated from :class:`RobotParams`; there is no hand-written XML per robot.
 
-Body tree (DESIGN.md conventions, 0-based)::
+Body tree (docs/conventions.md, 0-based)::
 
     link 0 (head, free joint) -- yaw 0 -- link 1 -- pitch 0 -- link 2 -- yaw 1 -- link 3 -- ... -- yaw n-1 -- link 2n-1
 
@@ -33,6 +33,10 @@ import math
 from dataclasses import dataclass, field, fields
 from typing import Optional
 
+from .. import _core
+
+#: The config's defaults (the C++ schema holds them; the fields below that a config sets take theirs from it).
+_PLANAR = _core.parse_config("")
 #: Collision bits: floor <-> tyre spheres, floor <-> object, object <-> links and tyre cylinders.
 _FLOOR = (1, 1)
 _TYRE_SPHERE = (1, 0)
@@ -48,13 +52,13 @@ class RobotParams:
     link_length: float = 0.0685  #: l [m], paper Section V
     joint_limit: float = math.pi / 2  #: controller's yaw limit phi_lim [rad] (reported, not a hinge stop)
     yaw_hinge_limit: float = 2.6  #: mechanical yaw stop [rad] (frames collide at about 150 deg; estimate)
-    pitch_hinge_limit: float = 0.5  #: mechanical pitch stop [rad]
-    lift_angle: float = math.radians(2.0)  #: a of the +a, -2a, +a lift pattern [rad]; lift height 2 l sin a
-    friction: float = 0.77  #: tyre friction (sideways; paper Section III, silicone tyres)
-    link_mass: float = 0.1  #: mass of each of the 2n links [kg] (servo 82 g + frame; estimate)
-    wheel_mass: float = 0.01  #: mass of each tyre [kg] (estimate)
-    wheel_radius: float = 0.025  #: tyre radius [m] (estimate); axle height at rest
-    wheel_track: float = 0.026  #: lateral offset of each tyre from the axle centre [m]
+    pitch_hinge_limit: float = _PLANAR.engine.pitch_hinge_limit  #: mechanical pitch stop [rad]
+    lift_angle: float = _PLANAR.engine.lift_angle  #: a of the +a, -2a, +a lift pattern [rad]; lift height 2 l sin a
+    friction: float = _PLANAR.engine.friction  #: tyre friction (sideways; paper Section III, silicone tyres)
+    link_mass: float = _PLANAR.robot.link_mass  #: mass of each of the 2n links [kg] (servo 82 g + frame; estimate)
+    wheel_mass: float = _PLANAR.robot.wheel_mass  #: mass of each tyre [kg] (estimate)
+    wheel_radius: float = _PLANAR.engine.wheel_radius  #: tyre radius [m] (estimate); axle height at rest
+    wheel_track: float = _PLANAR.robot.wheel_track  #: lateral offset of each tyre from the axle centre [m]
     tyre_half_width: float = 0.006  #: half width of the drawn tyre [m]
     link_half_width: float = 0.0143  #: half width of a link (XH430 is 28.5 mm wide) [m]
     link_half_height: float = 0.017  #: half height of a link (XH430 is 34 mm tall) [m]
@@ -62,17 +66,17 @@ class RobotParams:
     #: axle dry friction [N m]: rolling resistance c_rr N r with c_rr = 0.01 (soft tyre), N = 1.1 N (2 kg on 18
     #: tyres), r = 25 mm. Without it a body whose axles meet in one point (a U) coasts freely about that point.
     wheel_frictionloss: float = 3e-4
-    stall_torque: float = 3.3  #: servo stall torque [N m]
+    stall_torque: float = _PLANAR.engine.stall_torque  #: servo stall torque [N m]
     no_load_speed: float = 31.0 * 2.0 * math.pi / 60.0  #: servo no-load speed [rad/s] (31 rpm)
     armature: float = 0.01  #: reflected rotor inertia of a servo [kg m^2] (estimate)
     yaw_kp: float = 1.0  #: velocity-loop proportional gain [N m s/rad]
     yaw_ki: float = 20.0  #: velocity-loop integral gain [N m/rad]
-    pitch_kp: float = 150.0  #: pitch position gain [N m/rad] (a raised Position P Gain; see docs/mujoco.md)
-    pitch_kv: float = 1.0  #: pitch damping gain [N m s/rad]
+    pitch_kp: float = _PLANAR.engine.pitch_kp  #: pitch position gain [N m/rad] (a raised Position P Gain; see docs/mujoco.md)
+    pitch_kv: float = _PLANAR.engine.pitch_kv  #: pitch damping gain [N m s/rad]
     pitch_ki: float = 10.0  #: integral rate of the pitch servo [1/s] (Position I Gain on): no sag under load
     pitch_i_limit: float = 0.05  #: clamp of the integral correction [rad]
     floor_friction: float = 0.3  #: floor friction seen by the object (tyres override it) [-]
-    timestep: float = 0.001  #: physics step [s]
+    timestep: float = _PLANAR.engine.timestep  #: physics step [s]
     contact_timeconst: float = 0.004  #: tyre-floor contact stiffness as MuJoCo solref time constant [s] (>= 2 steps)
 
     def __post_init__(self) -> None:
@@ -112,12 +116,12 @@ class RobotParams:
 class ObjectParams:
     """An upright cylinder on the floor (the caged object of Section VI-A)."""
 
-    radius: float = 0.06  #: [m]
-    mass: float = 0.2  #: [kg]
-    height: float = 0.06  #: [m]
+    radius: float = _PLANAR.object.radius  #: [m]
+    mass: float = _PLANAR.object.mass  #: [kg]
+    height: float = _PLANAR.object.height  #: [m]
     x: float = 0.0  #: initial centre [m]
     y: float = 0.0  #: initial centre [m]
-    friction: float = 0.3  #: object-floor and object-robot friction [-]
+    friction: float = _PLANAR.object.friction  #: object-floor and object-robot friction [-]
 
     def __post_init__(self) -> None:
         for name in ("radius", "mass", "height", "friction"):

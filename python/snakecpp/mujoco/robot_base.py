@@ -35,6 +35,7 @@ draw from it shifts every later noise sample, and a seeded run no longer matches
 from __future__ import annotations
 
 import math
+from collections import deque
 from typing import Optional, Sequence
 
 import mujoco
@@ -52,13 +53,19 @@ class PhysicsRobot:
 
     # ------------------------------------------------------------------------------------------------------ setup
     def _init_sensing(self, seed: int, mocap_rate: float, mocap_noise: float, mocap_angle_noise: float,
-                      quantize_encoders: bool) -> None:
-        """Validates and stores the mocap rate [Hz] and noise (standard deviations [m], [rad]), seeds the noise."""
+                      quantize_encoders: bool, mocap_latency: float = 0.0) -> None:
+        """Validates and stores the mocap rate [Hz], noise (standard deviations [m], [rad]) and latency [s], seeds
+        the noise."""
         if not (math.isfinite(mocap_rate) and 1.0 <= mocap_rate <= 10000.0):
             raise ValueError(f"mocap_rate = {mocap_rate!r} is out of range: need 1 <= rate <= 10000 Hz")
         for name, value in (("mocap_noise", mocap_noise), ("mocap_angle_noise", mocap_angle_noise)):
             if not (math.isfinite(value) and 0.0 <= value <= 0.1):
                 raise ValueError(f"{name} = {value!r} is out of range: need 0 <= value <= 0.1")
+        if not (math.isfinite(mocap_latency) and 0.0 <= mocap_latency <= 1.0):
+            raise ValueError(f"mocap_latency = {mocap_latency!r} is out of range: need 0 <= latency <= 1 s")
+        #: age of the sample the controller gets [s]: a sample taken at t is delivered at t + latency
+        self.mocap_latency = float(mocap_latency)
+        self._mocap_queue: deque = deque()
         #: [s] between two mocap samples
         self.mocap_period = 1.0 / mocap_rate
         #: standard deviation of the mocap position noise [m]
@@ -151,12 +158,13 @@ class PhysicsRobot:
         d.time = 0.0
         mujoco.mj_forward(m, d)
         self._next_mocap = 0.0
-        self._sample_mocap()
+        self._sample_mocap(first=True)
         self._clear_slip()
 
     def mocap_settings(self) -> dict:
-        """{"rate": Hz, "noise": m, "angle_noise": rad} of the simulated mocap (for a run's mujoco.json)."""
-        return {"rate": 1.0 / self.mocap_period, "noise": self.mocap_noise, "angle_noise": self.mocap_angle_noise}
+        """{"rate": Hz, "noise": m, "angle_noise": rad, "latency": s} of the simulated mocap (for mujoco.json)."""
+        return {"rate": 1.0 / self.mocap_period, "noise": self.mocap_noise, "angle_noise": self.mocap_angle_noise,
+                "latency": self.mocap_latency}
 
     # --------------------------------------------------------------------------------------------------- commands
     def _checked_rates(self, u: Sequence[float], size: int) -> np.ndarray:
@@ -202,6 +210,8 @@ class PhysicsRobot:
             if track:
                 if d.time >= self._next_mocap - 0.5 * ts:
                     self._sample_mocap()
+                elif self.mocap_latency > 0:
+                    self._deliver_mocap()
                 self._sum_slip()
 
     def _update_torque_limits(self) -> None:
@@ -225,12 +235,26 @@ class PhysicsRobot:
         self._pitch_integral = np.clip(self._pitch_integral + p.pitch_ki * err * h, -p.pitch_i_limit, p.pitch_i_limit)
         return goal + self._pitch_integral
 
-    def _sample_mocap(self) -> None:
-        self._mocap = self._measure_mocap()
+    def _sample_mocap(self, first: bool = False) -> None:
+        sample = self._measure_mocap()
+        if first:  # the robot at rest at t = 0: its pose is known whatever the latency
+            self._mocap_queue.clear()
+            self._mocap = sample
+        self._mocap_queue.append((self.data.time, sample))
+        self._deliver_mocap()
         # The next sample is due one period after this one (not after "now"), like a free-running camera.
         self._next_mocap += self.mocap_period
         while self._next_mocap <= self.data.time:
             self._next_mocap += self.mocap_period
+
+    def _deliver_mocap(self) -> None:
+        """The newest sample at least `mocap_latency` old becomes the one the controller reads."""
+        ready = self.data.time - self.mocap_latency + 1e-9
+        q = self._mocap_queue
+        while len(q) > 1 and q[1][0] <= ready:
+            q.popleft()
+        if q and q[0][0] <= ready:
+            self._mocap = q[0][1]
 
     # ---------------------------------------------------------------------------------------------------- slip
     def _clear_slip(self) -> None:

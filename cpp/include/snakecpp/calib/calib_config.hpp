@@ -1,12 +1,12 @@
 #pragma once
 /// \file calib/calib_config.hpp
-/// The [mocap] and [calibration] sections of the snakecpp config, as the calibration reads them.
+/// The [calibration] section of the snakecpp config (the calibration also reads [mocap]: mocap/mocap_config.hpp).
 ///
 /// Tutorial
 /// --------
 ///     auto cfg = snakecpp::config::load_file("robot.toml");
-///     auto mocap = snakecpp::calib::read_mocap_config(cfg);          // [mocap]: axes and rigid body names
-///     auto cal = snakecpp::calib::read_calibration_config(cfg);      // [calibration]: initial guess, gauge, holds
+///     const auto& mocap = cfg.mocap;              // [mocap]: axes and rigid body names
+///     const auto& cal = cfg.calibration;          // [calibration]: initial guess, gauge, holds
 ///
 ///     [mocap]
 ///     up_axis = "y"            # Motive's default is Y-up; "z" for Z-up exports
@@ -35,34 +35,16 @@
 #include <string>
 #include <vector>
 
-#include "snakecpp/angles.hpp"
-#include "snakecpp/config/config.hpp"
-#include "snakecpp/config/table_reader.hpp"
+#include "snakecpp/math/angles.hpp"
+#include "snakecpp/io/config/table_reader.hpp"
+#include "snakecpp/mocap/mocap_config.hpp"
 
 namespace snakecpp::calib {
 
 using config::Range;
 using config::TableReader;
-
-/// [mocap]: how to read the motion-capture export.
-struct MocapConfig {
-  std::string up_axis = "y";        ///< "y" (Motive default: floor x = X, y = -Z, yaw about +Y) or "z" (x = X, y = Y)
-  std::string head_body = "head";   ///< name of the head rigid body in the take
-  std::string tail_body = "tail";   ///< name of the tail rigid body in the take
-  // The head pose source of `snake-controller` (docs/firmware.md, "[mocap]"):
-  std::string source = "simulated"; ///< "simulated": the kinematic simulator driven by the measured joints;
-                                    ///< "udp": a pose stream (firmware/udp_pose.hpp, docs/firmware.md)
-  double stale_timeout = 0.1;       ///< a pose older than this stops the loop (exit 8) [s]
-  double noise_position = 0.0;      ///< simulated source: Gaussian noise on x_h, y_h [m]
-  double noise_yaw = 0.0;           ///< simulated source: Gaussian noise on theta_h [rad]
-  int seed = 1;                     ///< simulated source: noise seed
-  double freeze_at = -1.0;          ///< simulated source: stops updating at this time (fault test) [s]; -1 never
-  std::string udp_address = "0.0.0.0";  ///< udp source: local IPv4 address to listen on
-  int udp_port = 9870;              ///< udp source: local UDP port
-  double startup_timeout = 2.0;     ///< udp source: wait this long for the first pose before refusing (exit 14) [s]
-  int max_rejected = 100;           ///< udp source: rejected datagrams (malformed, out of order) that stop the loop
-                                    ///< (exit 14); 0 = never stop, only count
-};
+/// The calibration reads the Motive export as [mocap] describes it (axes, rigid body names).
+using mocap::MocapConfig;
 
 /// [calibration]: the unknowns' initial values, what is held, bounds, noise model and solver settings.
 struct CalibrationConfig {
@@ -90,30 +72,6 @@ struct CalibrationConfig {
   std::string sigma_scale = "chi2";           ///< "chi2": sigma *= sqrt(max(1, reduced chi^2)); "none"
 };
 
-/// Reads [mocap] (absent: defaults). Unknown keys are errors.
-inline MocapConfig read_mocap_config(const config::Config& cfg) {
-  MocapConfig m;
-  TableReader r(cfg.document, "mocap");
-  m.up_axis = r.string("up_axis", m.up_axis, {"y", "z"});
-  m.head_body = r.string("head_body", m.head_body);
-  m.tail_body = r.string("tail_body", m.tail_body);
-  m.source = r.string("source", m.source, {"simulated", "udp"});
-  m.stale_timeout = r.number("stale_timeout", m.stale_timeout, Range::open_closed(0, 10));
-  m.noise_position = r.number("noise_position", m.noise_position, Range::closed(0, 1));
-  m.noise_yaw = r.number("noise_yaw", m.noise_yaw, Range::closed(0, 1));
-  m.seed = r.integer("seed", m.seed, 0, 2147483647);
-  m.freeze_at = r.number("freeze_at", m.freeze_at, Range::any());
-  if (m.freeze_at != -1.0 && !(m.freeze_at >= 0)) r.fail("[mocap] freeze_at must be >= 0 (or -1: never)");
-  m.udp_address = r.string("udp_address", m.udp_address);
-  m.udp_port = r.integer("udp_port", m.udp_port, 1, 65535);
-  m.startup_timeout = r.number("startup_timeout", m.startup_timeout, Range::open_closed(0, 60));
-  m.max_rejected = r.integer("max_rejected", m.max_rejected, 0, 1000000000);
-  r.finish();
-  if (m.head_body.empty() || m.tail_body.empty()) r.fail("[mocap] head_body and tail_body must not be empty");
-  if (m.head_body == m.tail_body) r.fail("[mocap] head_body and tail_body must name different rigid bodies");
-  return m;
-}
-
 /// The names `hold` accepts for a robot with n wheels: "link_length", "yaw_offsets", "yaw_offsets[i]",
 /// "head_body", "head_body[i]", "tail_body", "tail_body[i]".
 inline bool valid_hold_name(const std::string& s, int n) {
@@ -126,14 +84,18 @@ inline bool valid_hold_name(const std::string& s, int n) {
   return false;
 }
 
-/// Reads [calibration] (absent: defaults) for the robot of `cfg`. Unknown keys are errors.
-inline CalibrationConfig read_calibration_config(const config::Config& cfg) {
-  const int n = cfg.robot.n;
+/// Reads [calibration] of `doc` (absent: defaults) for the robot of `ctx`. Unknown keys are errors.
+inline CalibrationConfig read_calibration_config(const toml::table& document, const config::Context& ctx,
+                                                 config::Schema* schema = nullptr) {
+  const int n = ctx.n;
   CalibrationConfig c;
   // `hold` is an array of strings, which TableReader has no getter for: read it here and hand TableReader a copy
   // of the table without it, so that finish() still rejects every other unknown key.
   toml::table doc;
-  if (const toml::node* node = cfg.document.get("calibration")) {
+  if (schema) schema->push_back({"calibration", "hold", "strings", "[]",
+                                 "link_length, yaw_offsets, yaw_offsets[i], head_body, head_body[i], tail_body, tail_body[i]",
+                                 "parameters held at their initial values", ""});
+  if (const toml::node* node = document.get("calibration")) {
     if (!node->is_table()) TableReader::fail("[calibration] must be a table");
     toml::table t = *node->as_table();
     if (const toml::node* h = t.get("hold")) {
@@ -151,20 +113,29 @@ inline CalibrationConfig read_calibration_config(const config::Config& cfg) {
     }
     doc.insert("calibration", std::move(t));
   }
-  TableReader r(doc, "calibration");
-  c.link_length = r.number("link_length", cfg.robot.link_length, Range::open_closed(0, 10));
-  c.yaw_offsets = r.numbers("yaw_offsets", std::vector<double>(n, 0.0), n, Range::closed(-kPi<double>, kPi<double>));
-  c.head_body = r.numbers("head_body", c.head_body, 3, Range::any());
-  c.tail_body = r.numbers("tail_body", c.tail_body, 3, Range::any());
-  c.head_gauge = r.string("head_gauge", c.head_gauge, {"head_body_yaw", "first_offset"});
-  c.tail_gauge = r.string("tail_gauge", c.tail_gauge, {"tail_body_yaw", "last_offset"});
+  TableReader r(doc, "calibration", schema);
+  c.link_length = r.number("link_length", ctx.link_length, Range::open_closed(0, 10), "initial link length l [m]",
+                           "[robot] link_length");
+  c.yaw_offsets = r.numbers("yaw_offsets", std::vector<double>(n, 0.0), n, Range::closed(-kPi<double>, kPi<double>), false,
+                            "initial yaw offsets, true angle = reading + offset [rad]", "n zeros", "n");
+  c.head_body = r.numbers("head_body", c.head_body, 3, Range::any(), false,
+                          "initial (dx, dy, dyaw) of the head rigid body in the head link frame [m, m, rad]");
+  c.tail_body = r.numbers("tail_body", c.tail_body, 3, Range::any(), false,
+                          "initial (dx, dy, dyaw) of the tail rigid body in the tail wheel frame [m, m, rad]");
+  c.head_gauge = r.string("head_gauge", c.head_gauge, {"head_body_yaw", "first_offset"},
+                         "which parameter is held to fix the head gauge (docs/calibration.md)");
+  c.tail_gauge = r.string("tail_gauge", c.tail_gauge, {"tail_body_yaw", "last_offset"},
+                         "which parameter is held to fix the tail gauge");
   c.link_length_bounds = r.numbers("link_length_bounds", {0.5 * c.link_length, 1.5 * c.link_length}, 2,
-                                   Range::open_closed(0, 10));
+                                   Range::open_closed(0, 10), false, "[lo, hi] of the fitted l [m]",
+                                   "[0.5, 1.5] x link_length");
   if (!(c.link_length_bounds[0] < c.link_length_bounds[1]) || c.link_length < c.link_length_bounds[0] ||
       c.link_length > c.link_length_bounds[1])
     r.fail("[calibration] link_length_bounds = [lo, hi] must have lo < hi and contain link_length");
-  c.yaw_offset_bound = r.number("yaw_offset_bound", c.yaw_offset_bound, Range::open_closed(0, kPi<double>));
-  c.body_position_bound = r.number("body_position_bound", c.body_position_bound, Range::open_closed(0, 10));
+  c.yaw_offset_bound = r.number("yaw_offset_bound", c.yaw_offset_bound, Range::open_closed(0, kPi<double>),
+                                "|yaw offset| <= this [rad]");
+  c.body_position_bound = r.number("body_position_bound", c.body_position_bound, Range::open_closed(0, 10),
+                                   "|dx|, |dy| of both rigid bodies <= this [m]");
   for (int i = 0; i < n; ++i)
     if (std::abs(c.yaw_offsets[i]) > c.yaw_offset_bound)
       r.fail("[calibration] yaw_offsets[" + std::to_string(i) + "] is beyond yaw_offset_bound = " +
@@ -173,20 +144,28 @@ inline CalibrationConfig read_calibration_config(const config::Config& cfg) {
     if (std::abs(c.head_body[i]) > c.body_position_bound || std::abs(c.tail_body[i]) > c.body_position_bound)
       r.fail("[calibration] head_body / tail_body position [" + std::to_string(i) +
              "] is beyond body_position_bound = " + std::to_string(c.body_position_bound));
-  c.sigma_position = r.number("sigma_position", c.sigma_position, Range::open_closed(0, 1));
-  c.sigma_yaw = r.number("sigma_yaw", c.sigma_yaw, Range::open_closed(0, 1));
-  c.encoder_resolution = r.number("encoder_resolution", c.encoder_resolution, Range::closed(0, 0.1));
-  c.loss = r.string("loss", c.loss, {"huber", "cauchy", "none"});
-  c.loss_scale = r.number("loss_scale", c.loss_scale, Range::open_closed(0, 1e6));
-  c.align = r.string("align", c.align, {"joints", "mocap"});
-  c.max_joint_gap = r.number("max_joint_gap", c.max_joint_gap, Range::open_closed(0, 10));
-  c.time_offset = r.number("time_offset", c.time_offset, Range::any());
-  c.max_pitch = r.number("max_pitch", c.max_pitch, Range::open_closed(0, kPi<double>));
-  c.min_frames = r.integer("min_frames", c.min_frames, 10, 100000000);
-  c.max_iterations = r.integer("max_iterations", c.max_iterations, 1, 100000);
-  c.sigma_scale = r.string("sigma_scale", c.sigma_scale, {"chi2", "none"});
+  c.sigma_position = r.number("sigma_position", c.sigma_position, Range::open_closed(0, 1),
+                              "mocap position noise per axis, 1 sigma [m]");
+  c.sigma_yaw = r.number("sigma_yaw", c.sigma_yaw, Range::open_closed(0, 1), "mocap yaw noise, 1 sigma [rad]");
+  c.encoder_resolution = r.number("encoder_resolution", c.encoder_resolution, Range::closed(0, 0.1),
+                                  "joint reading step [rad] (XH430: 2 pi / 4096)");
+  c.loss = r.string("loss", c.loss, {"huber", "cauchy", "none"}, "robust loss of the fit");
+  c.loss_scale = r.number("loss_scale", c.loss_scale, Range::open_closed(0, 1e6),
+                          "loss threshold in units of the whitened residual norm");
+  c.align = r.string("align", c.align, {"joints", "mocap"}, "residuals at joint samples or at mocap frames");
+  c.max_joint_gap = r.number("max_joint_gap", c.max_joint_gap, Range::open_closed(0, 10),
+                             "align = \"mocap\": largest joint-log gap to interpolate over [s]");
+  c.time_offset = r.number("time_offset", c.time_offset, Range::any(),
+                           "added to the joint log's t to put it on the mocap clock [s]");
+  c.max_pitch = r.number("max_pitch", c.max_pitch, Range::open_closed(0, kPi<double>),
+                         "samples with any |pitch joint| above this are dropped [rad]");
+  c.min_frames = r.integer("min_frames", c.min_frames, 10, 100000000, "fewest usable samples");
+  c.max_iterations = r.integer("max_iterations", c.max_iterations, 1, 100000, "solver iterations");
+  c.sigma_scale = r.string("sigma_scale", c.sigma_scale, {"chi2", "none"},
+                         "\"chi2\": sigma *= sqrt(max(1, reduced chi^2))");
   // The statistics that a calibration writes (calib.toml) are accepted and ignored, so that a config can include
-  // a previous result. They are checked for type only.
+  // a previous result. They are checked for type only (and not in the schema: nobody writes them by hand).
+  TableReader::Silence quiet(r);
   (void)r.number("link_length_sigma", 0, Range::non_negative());
   (void)r.numbers("yaw_offsets_sigma", {}, n, Range::non_negative());
   (void)r.numbers("head_body_sigma", {}, 3, Range::non_negative());

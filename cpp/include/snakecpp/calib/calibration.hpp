@@ -51,13 +51,14 @@
 #include <string>
 #include <vector>
 
-#include "snakecpp/angles.hpp"
+#include "snakecpp/math/angles.hpp"
 #include "snakecpp/calib/calib_config.hpp"
+#include "snakecpp/io/config/config.hpp"
 #include "snakecpp/calib/joint_log.hpp"
 #include "snakecpp/calib/motive_csv.hpp"
 #include "snakecpp/calib/planar_pose.hpp"
-#include "snakecpp/planar_model.hpp"
-#include "snakecpp/types.hpp"
+#include "snakecpp/planar/model.hpp"
+#include "snakecpp/math/types.hpp"
 
 namespace snakecpp::calib {
 
@@ -706,8 +707,8 @@ inline CalibrationResult calibrate(Alignment alignment, int n, const Calibration
 /// The whole pipeline: read the take and the joint log named by the arguments, align, fit.
 inline CalibrationResult run_calibration(const config::Config& cfg, const std::string& mocap_path,
                                          const std::string& joints_path) {
-  const MocapConfig mocap = read_mocap_config(cfg);
-  const CalibrationConfig cal = read_calibration_config(cfg);
+  const MocapConfig& mocap = cfg.mocap;
+  const CalibrationConfig& cal = cfg.calibration;
   const MotiveTake take = read_motive_csv(mocap_path, mocap);
   const JointLog log = read_joint_log(joints_path, cfg.robot.n);
   return calibrate(align_samples(take, log, cal, cfg.robot.n), cfg.robot.n, cal);

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "snakecpp/angles.hpp"
+#include "snakecpp/math/angles.hpp"
 #include "snakecpp/calib/csv.hpp"
 
 namespace snakecpp::calib {

@@ -16,8 +16,8 @@
 /// Templated on Scalar so that the calibration's residuals (ceres::Jet) use the same functions.
 #include <cmath>
 
-#include "snakecpp/angles.hpp"
-#include "snakecpp/types.hpp"
+#include "snakecpp/math/angles.hpp"
+#include "snakecpp/math/types.hpp"
 
 namespace snakecpp::calib {
 

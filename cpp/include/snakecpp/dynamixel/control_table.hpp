@@ -1,5 +1,5 @@
 #pragma once
-/// \file control_table.hpp
+/// \file dynamixel/control_table.hpp
 /// The control table of the ROBOTIS XH430-V350-R (model number 1040), typed: address, size, access, area,
 /// value range, unit, default; and conversions between raw values and SI units.
 ///

@@ -1,5 +1,5 @@
 #pragma once
-/// \file crc.hpp
+/// \file dynamixel/crc.hpp
 /// CRC-16 of Dynamixel Protocol 2.0.
 ///
 /// Tutorial

@@ -1,5 +1,5 @@
 #pragma once
-/// \file driver.hpp
+/// \file dynamixel/driver.hpp
 /// The master side of a Dynamixel Protocol 2.0 bus: `Bus` sends instructions over a SerialPort, waits for
 /// status packets with timeouts from the baud rate, retries transient faults a bounded number of times, and
 /// reports every outcome as a BusStatus that names the servo and the fault. SyncReadGroup / SyncWriteGroup

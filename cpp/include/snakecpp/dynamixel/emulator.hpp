@@ -1,5 +1,5 @@
 #pragma once
-/// \file emulator.hpp
+/// \file dynamixel/emulator.hpp
 /// The emulated bus: a ServoChain of virtual XH430-V350-R servos behind a real pseudo-terminal, served by
 /// a thread, with fault injection and a choice of clock (real time, or virtual time driven by the caller).
 ///

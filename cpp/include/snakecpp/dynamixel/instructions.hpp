@@ -1,5 +1,5 @@
 #pragma once
-/// \file instructions.hpp
+/// \file dynamixel/instructions.hpp
 /// Encoders for every Protocol 2.0 instruction the project uses, and the decoder of the combined reply of
 /// Fast Sync Read / Fast Bulk Read. Parameter layouts follow the ROBOTIS e-Manual ("Instruction Details").
 ///

@@ -1,5 +1,5 @@
 #pragma once
-/// \file packet.hpp
+/// \file dynamixel/packet.hpp
 /// Protocol 2.0 packets on the wire: encoding with byte stuffing, decoding with unstuffing, and an incremental
 /// parser that finds packets in a byte stream and resynchronises after garbage.
 ///

@@ -1,5 +1,5 @@
 #pragma once
-/// \file protocol.hpp
+/// \file dynamixel/protocol.hpp
 /// Constants of Dynamixel Protocol 2.0: header, IDs, instructions, the error byte of status packets, and the
 /// bits of Hardware Error Status. Source: ROBOTIS e-Manual, "DYNAMIXEL Protocol 2.0".
 ///

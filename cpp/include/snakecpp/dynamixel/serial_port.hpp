@@ -1,5 +1,5 @@
 #pragma once
-/// \file serial_port.hpp
+/// \file dynamixel/serial_port.hpp
 /// A POSIX serial port for the Dynamixel bus: raw 8N1, any baud rate the driver accepts (standard and
 /// non-standard rates up to 4.5 Mbps through Linux termios2/BOTHER), the low-latency flag, and read
 /// timeouts computed from the baud rate and the expected reply length plus a latency allowance.

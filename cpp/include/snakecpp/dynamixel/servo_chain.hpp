@@ -1,5 +1,5 @@
 #pragma once
-/// \file servo_chain.hpp
+/// \file dynamixel/servo_chain.hpp
 /// A chain of VirtualServos on one bus: takes decoded instruction packets and produces the status packets
 /// the servos would send, in order and with their return delays — the protocol half of the emulator,
 /// independent of any pty or thread (Emulator in emulator.hpp adds those).

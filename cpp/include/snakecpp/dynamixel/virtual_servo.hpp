@@ -1,5 +1,5 @@
 #pragma once
-/// \file virtual_servo.hpp
+/// \file dynamixel/virtual_servo.hpp
 /// One emulated XH430-V350-R: its control table (with the servo's write rules), its output dynamics, its
 /// hardware-error shutdown and its bus watchdog. ServoChain (emulator.hpp) puts several of them on a bus.
 ///

@@ -24,9 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "snakecpp/angles.hpp"
-#include "snakecpp/config/config.hpp"
-#include "snakecpp/config/table_reader.hpp"
+#include "snakecpp/math/angles.hpp"
+#include "snakecpp/io/config/table_reader.hpp"
 #include "snakecpp/dynamixel/control_table.hpp"
 
 namespace snakecpp::firmware {
@@ -75,22 +74,36 @@ constexpr int joint_count(int n) { return 2 * n - 1; }
 /// The largest |goal velocity| the XH430 control table can hold (Velocity Limit max 1023 units) [rad/s].
 inline double max_velocity_limit() { return dynamixel::xh430::velocity_to_rad_s(1023); }
 
-/// Reads [bus] for the robot of `cfg` (absent: defaults). Unknown keys and values out of range are errors.
+/// The [bus] keys that depend on the control period: the watchdog must outlast two cycles, the spin must fit in one.
+/// \throws config::ConfigError naming the key.
+inline void check_bus_timing(const BusConfig& b, double dt) {
+  if (b.watchdog > 0 && b.watchdog < 2 * dt)
+    TableReader::fail("[bus] watchdog = " + TableReader::fmt(b.watchdog) + " must be 0 (off) or >= 2 dt = " +
+                      TableReader::fmt(2 * dt) + " s, or the servos stop between two cycles");
+  if (b.spin >= dt)
+    TableReader::fail("[bus] spin = " + TableReader::fmt(b.spin) + " must be below [control] dt = " +
+                      TableReader::fmt(dt) + " s");
+}
+
+/// Reads [bus] of `doc` for the robot of `ctx` (absent: defaults). Unknown keys and values out of range are errors.
 /// \throws config::ConfigError naming the key and the allowed range.
-inline BusConfig read_bus_config(const config::Config& cfg) {
-  const int n = cfg.robot.n;
+inline BusConfig read_bus_config(const toml::table& doc, const config::Context& ctx, config::Schema* schema = nullptr) {
+  const int n = ctx.n;
   const int m = joint_count(n);
+  const double dt = ctx.dt;
   BusConfig b;
-  TableReader r(cfg.document, "bus");
-  b.port = r.string("port", b.port);
+  TableReader r(doc, "bus", schema);
+  b.port = r.string("port", b.port, {}, "serial device of the servo bus (--port overrides it)");
   if (b.port.empty()) r.fail("[bus] port must not be empty");
-  b.baud = r.integer("baud", b.baud, 9600, 4500000);
+  b.baud = r.integer("baud", b.baud, 9600, 4500000, "bus rate [baud], an XH430 rate (--baud overrides it)", "",
+                     "9600, 57600, 115200, 1000000, 2000000, 3000000, 4000000, 4500000");
   if (dynamixel::xh430::baud_index(b.baud) < 0)
     r.fail("[bus] baud = " + std::to_string(b.baud) +
            " is not an XH430 rate: need one of 9600, 57600, 115200, 1000000, 2000000, 3000000, 4000000, 4500000");
   std::vector<double> ids_default;
   for (int j = 1; j <= m; ++j) ids_default.push_back(j);
-  const std::vector<double> ids = r.numbers("ids", ids_default, m, Range::closed(0, 252));
+  const std::vector<double> ids = r.numbers("ids", ids_default, m, Range::closed(0, 252), false,
+                                            "servo ID of joint j at ids[j-1], j = 1..2n-1 (distinct)", "1..2n-1", "2n-1");
   for (int j = 0; j < m; ++j) {
     if (ids[j] != std::floor(ids[j])) r.fail("[bus] ids[" + std::to_string(j) + "] must be an integer 0..252");
     b.ids.push_back(static_cast<int>(ids[j]));
@@ -99,45 +112,62 @@ inline BusConfig read_bus_config(const config::Config& cfg) {
         r.fail("[bus] ids[" + std::to_string(j) + "] = " + std::to_string(b.ids[j]) + " repeats ids[" +
                std::to_string(k) + "]: every joint needs its own servo ID");
   }
-  b.direction = r.numbers("direction", std::vector<double>(m, 1.0), m, Range::closed(-1, 1));
+  b.direction = r.numbers("direction", std::vector<double>(m, 1.0), m, Range::closed(-1, 1), false,
+                          "+1 or -1 per joint: the servo's positive sense against the joint's", "2n-1 ones", "2n-1");
   for (int j = 0; j < m; ++j)
     if (b.direction[j] != 1.0 && b.direction[j] != -1.0)
       r.fail("[bus] direction[" + std::to_string(j) + "] must be 1 or -1");
-  b.zero_offset = r.numbers("zero_offset", std::vector<double>(m, 0.0), m, Range::closed(-kPi<double>, kPi<double>));
-  b.lift_angle = r.number("lift_angle", b.lift_angle, Range::closed(0, 0.35));
-  b.pitch_limit = r.number("pitch_limit", b.pitch_limit, Range::open_closed(0, kPi<double> / 2));
+  b.zero_offset = r.numbers("zero_offset", std::vector<double>(m, 0.0), m, Range::closed(-kPi<double>, kPi<double>),
+                            false, "servo angle at joint angle 0, per joint [rad]", "2n-1 zeros", "2n-1");
+  b.lift_angle = r.number("lift_angle", b.lift_angle, Range::closed(0, 0.35),
+                          "pitch bend that lifts a wheel by 2 l sin(lift_angle) [rad]");
+  b.pitch_limit = r.number("pitch_limit", b.pitch_limit, Range::open_closed(0, kPi<double> / 2),
+                           "largest |pitch goal| ever sent [rad], >= 2 lift_angle");
   if (2 * b.lift_angle > b.pitch_limit)
     r.fail("[bus] lift_angle = " + std::to_string(b.lift_angle) + " needs pitch_limit >= 2 lift_angle = " +
            std::to_string(2 * b.lift_angle) + " (a lifted wheel bends its own pitch joint by -2 lift_angle)");
-  b.velocity_limit = r.number("velocity_limit", b.velocity_limit, Range::open_closed(0, max_velocity_limit()));
-  b.pitch_speed = r.number("pitch_speed", b.pitch_speed, Range::closed(0, max_velocity_limit()));
-  b.retries = r.integer("retries", b.retries, 0, 10);
-  b.watchdog = r.number("watchdog", b.watchdog, Range::closed(0, 127 * dynamixel::xh430::kWatchdogUnitS));
-  if (b.watchdog > 0 && b.watchdog < 2 * cfg.control.dt)
-    r.fail("[bus] watchdog = " + std::to_string(b.watchdog) + " must be 0 (off) or >= 2 dt = " +
-           std::to_string(2 * cfg.control.dt) + " s, or the servos stop between two cycles");
-  b.latency_allowance = r.number("latency_allowance", b.latency_allowance, Range::closed(0, 1));
-  b.return_delay = r.integer("return_delay", b.return_delay, 0, 254);
-  b.fast_read = r.boolean("fast_read", b.fast_read);
-  b.max_missed = r.integer("max_missed", b.max_missed, 1, 1000000);
-  b.start_tolerance = r.number("start_tolerance", b.start_tolerance, Range::open_closed(0, kPi<double>));
-  b.homing = r.boolean("homing", b.homing);
-  b.homing_speed = r.number("homing_speed", b.homing_speed, Range::open_closed(0, max_velocity_limit()));
+  b.velocity_limit = r.number("velocity_limit", b.velocity_limit, Range::open_closed(0, max_velocity_limit()),
+                              "yaw |goal velocity| limit, written to Velocity Limit (44) [rad/s]");
+  b.pitch_speed = r.number("pitch_speed", b.pitch_speed, Range::closed(0, max_velocity_limit()),
+                           "Profile Velocity of the pitch joints [rad/s] (0: Velocity Limit)");
+  b.retries = r.integer("retries", b.retries, 0, 10, "extra attempts of a bus transaction after a transient fault");
+  b.watchdog = r.number("watchdog", b.watchdog, Range::closed(0, 127 * dynamixel::xh430::kWatchdogUnitS),
+                        "Bus Watchdog: the servos stop this long after the last packet [s]; 0 off, else >= 2 dt");
+
+  b.latency_allowance = r.number("latency_allowance", b.latency_allowance, Range::closed(0, 1),
+                                 "added to every reply timeout [s] (the USB adapter's latency timer)");
+  b.return_delay = r.integer("return_delay", b.return_delay, 0, 254, "Return Delay Time (9) written at start [2 us]");
+  b.fast_read = r.boolean("fast_read", b.fast_read, "try Fast Sync Read (falls back to Sync Read)");
+  b.max_missed = r.integer("max_missed", b.max_missed, 1, 1000000, "consecutive missed deadlines that stop the loop, exit 7");
+  b.start_tolerance = r.number("start_tolerance", b.start_tolerance, Range::open_closed(0, kPi<double>),
+                               "homing = false: |measured - [initial] phi| allowed at start [rad]");
+  b.homing = r.boolean("homing", b.homing, "move to the start shape before the experiment");
+  b.homing_speed = r.number("homing_speed", b.homing_speed, Range::open_closed(0, max_velocity_limit()),
+                            "homing: largest joint speed [rad/s], <= velocity_limit");
   if (b.homing_speed > b.velocity_limit)
     r.fail("[bus] homing_speed = " + std::to_string(b.homing_speed) + " must be <= velocity_limit = " +
            std::to_string(b.velocity_limit) + " rad/s");
-  b.homing_tolerance = r.number("homing_tolerance", b.homing_tolerance, Range::closed(0.01, 0.5));  // >= 0.01: gain x tol above half a velocity step
-  b.homing_timeout = r.number("homing_timeout", b.homing_timeout, Range::closed(0, 600));
-  b.spin = r.number("spin", b.spin, Range::closed(0, 0.002));
-  if (b.spin >= cfg.control.dt)
-    r.fail("[bus] spin = " + std::to_string(b.spin) + " must be below dt = " + std::to_string(cfg.control.dt) + " s");
-  b.realtime_priority = r.integer("realtime_priority", b.realtime_priority, 0, 99);
-  b.lock_memory = r.boolean("lock_memory", b.lock_memory);
-  b.log_thread = r.boolean("log_thread", b.log_thread);
-  b.yaw_limit = r.number("yaw_limit", b.yaw_limit, Range::closed(0, 100));
-  b.emulator_acceleration = r.number("emulator_acceleration", b.emulator_acceleration, Range::closed(0, 1e6));
-  b.emulator_latency_allowance = r.number("emulator_latency_allowance", b.emulator_latency_allowance, Range::closed(0, 1));
+  b.homing_tolerance = r.number("homing_tolerance", b.homing_tolerance, Range::closed(0.01, 0.5),
+                                "homing: arrived when every |joint - target| <= this [rad]");  // >= 0.01: gain x tol above half a velocity step
+  b.homing_timeout = r.number("homing_timeout", b.homing_timeout, Range::closed(0, 600),
+                              "homing: time limit [s]; 0 = 2 x largest distance / homing_speed + 2 s");
+  b.spin = r.number("spin", b.spin, Range::closed(0, 0.002),
+                    "real time: sleep to this long before a deadline, then spin to it [s], < dt");
+  b.realtime_priority = r.integer("realtime_priority", b.realtime_priority, 0, 99,
+                                 "real time: SCHED_FIFO priority asked for at start; 0 = none");
+  b.lock_memory = r.boolean("lock_memory", b.lock_memory, "real time: mlockall and a pre-faulted stack at start");
+  b.log_thread = r.boolean("log_thread", b.log_thread, "log.csv through a ring and a writer thread");
+  b.yaw_limit = r.number("yaw_limit", b.yaw_limit, Range::closed(0, 100),
+                         "stop when a measured |phi_i| exceeds this, exit 9 [rad]; 0 = off");
+  b.emulator_acceleration = r.number("emulator_acceleration", b.emulator_acceleration, Range::closed(0, 1e6),
+                                     "--emulate: acceleration limit of the emulated outputs [rad/s^2]; 0 none");
+  b.emulator_latency_allowance = r.number("emulator_latency_allowance", b.emulator_latency_allowance, Range::closed(0, 1),
+                                          "--emulate: the latency allowance used instead [s]");
   r.finish();
+  // The checks against the control period apply to a config that has a bus: every config of snake-controller
+  // (check_bus_timing again at its start), and any config with a [bus] table. A simulation with a fine dt and no
+  // bus is not refused for the bus's defaults.
+  if (r.present()) check_bus_timing(b, dt);
   return b;
 }
 

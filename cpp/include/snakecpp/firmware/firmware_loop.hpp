@@ -44,9 +44,8 @@
 
 #include <unistd.h>
 
-#include "snakecpp/calib/calib_config.hpp"
-#include "snakecpp/config/config.hpp"
-#include "snakecpp/control_loop.hpp"
+#include "snakecpp/io/config/config.hpp"
+#include "snakecpp/control/setup.hpp"
 #include "snakecpp/firmware/bus_config.hpp"
 #include "snakecpp/firmware/fault_log.hpp"
 #include "snakecpp/firmware/homing.hpp"
@@ -54,9 +53,10 @@
 #include "snakecpp/firmware/lift_pattern.hpp"
 #include "snakecpp/firmware/log_ring.hpp"
 #include "snakecpp/firmware/loop_clock.hpp"
-#include "snakecpp/firmware/pose_source.hpp"
+#include "snakecpp/mocap/pose_source.hpp"
 #include "snakecpp/firmware/stop_cause.hpp"
-#include "snakecpp/log.hpp"
+#include "snakecpp/io/log_writer.hpp"
+#include "snakecpp/mocap/mocap_config.hpp"
 
 namespace snakecpp::firmware {
 
@@ -123,8 +123,8 @@ class FirmwareLoop {
  public:
   /// A loop over `joints` (not started yet) with head poses from `source` on `clock`, writing `out_dir`/log.csv
   /// and `out_dir`/faults.csv. `progress`: print a progress line to stderr (a terminal).
-  FirmwareLoop(const config::Config& cfg, const BusConfig& bus, const calib::MocapConfig& mocap, JointBus& joints,
-               HeadPoseSource& source, LoopClock& clock, const std::string& out_dir, bool progress = false)
+  FirmwareLoop(const config::Config& cfg, const BusConfig& bus, const mocap::MocapConfig& mocap, JointBus& joints,
+               mocap::HeadPoseSource& source, LoopClock& clock, const std::string& out_dir, bool progress = false)
       : cfg_(cfg), bus_cfg_(bus), mocap_(mocap), joints_(joints), source_(source), clock_(clock),
         out_dir_(out_dir), progress_(progress) {}
 
@@ -138,14 +138,15 @@ class FirmwareLoop {
     res.dt = cfg_.control.dt;
     res.realtime = clock_.realtime();
     res.homing.enabled = bus_cfg_.homing;
-    ControlLoop loop(cfg_);
+    ControlLoop<PlanarModeld> loop(planar_loop_spec(cfg_));
     // The columns of `snakecpp simulate` (its kinematic engine adds the centre of mass of the links).
     // [bus] log_thread: rows go through a preallocated ring to a writer thread (firmware/log_ring.hpp), so the
     // loop neither formats nor calls write(); otherwise they are formatted and flushed here, after the command.
     std::unique_ptr<LogRing> ring;
     std::unique_ptr<LogWriter> inline_log;
-    if (bus_cfg_.log_thread) ring = std::make_unique<LogRing>(out_dir_ + "/log.csv", n, std::vector<std::string>{"x_com", "y_com"});
-    else inline_log = std::make_unique<LogWriter>(out_dir_ + "/log.csv", n, std::vector<std::string>{"x_com", "y_com"});
+    const LogLayout layout = log_layout(loop.model(), {"x_com", "y_com"});
+    if (bus_cfg_.log_thread) ring = std::make_unique<LogRing>(out_dir_ + "/log.csv", layout);
+    else inline_log = std::make_unique<LogWriter>(out_dir_ + "/log.csv", layout);
     std::vector<double> extra(2, 0.0);
     FaultLog faults(out_dir_ + "/faults.csv");
     const auto steps = static_cast<std::size_t>(res.steps_planned);
@@ -302,7 +303,7 @@ class FirmwareLoop {
       const double t_read = monotonic_now();
       // 3. pose
       source_.observe_joints(phi, t);
-      const PoseSample& pose = source_.latest();
+      const mocap::PoseSample& pose = source_.latest();
       const double t_pose = monotonic_now();
       if (!pose.valid || t - pose.stamp > mocap_.stale_timeout) {
         std::snprintf(msg, sizeof msg,
@@ -419,7 +420,14 @@ class FirmwareLoop {
         res.message = "log.csv: " + ring->error();
       }
     } else {
-      inline_log->close();
+      try {
+        inline_log->close();
+      } catch (const std::exception& e) {
+        if (res.cause == StopCause::kFinished) {
+          res.cause = StopCause::kLogError;
+          res.message = std::string("log.csv: ") + e.what();
+        }
+      }
     }
     const std::size_t done = static_cast<std::size_t>(res.steps_done);
     res.lateness = TimingSummary::of(lateness, done);
@@ -443,7 +451,7 @@ class FirmwareLoop {
   bool home(const RobotState& init, const volatile std::sig_atomic_t* stop, FaultLog& faults, LoopResult& res) {
     const int n = cfg_.robot.n;
     // The first mode is the one the experiment's first step selects from the start shape.
-    ControlLoop probe(cfg_);
+    ControlLoop<PlanarModeld> probe(planar_loop_spec(cfg_));
     VectorN<double> pitch_target = VectorN<double>::Zero(n - 1);
     lift_pattern(n, probe.step(init.head, init.phi).grounded, bus_cfg_.lift_angle, pitch_target);
     HomingMove move(init.phi, pitch_target, bus_cfg_, res.dt);
@@ -519,9 +527,9 @@ class FirmwareLoop {
 
   const config::Config& cfg_;        ///< the experiment
   BusConfig bus_cfg_;                ///< [bus]
-  calib::MocapConfig mocap_;         ///< [mocap]
+  mocap::MocapConfig mocap_;         ///< [mocap]
   JointBus& joints_;                 ///< the servos
-  HeadPoseSource& source_;           ///< the head pose
+  mocap::HeadPoseSource& source_;           ///< the head pose
   LoopClock& clock_;                 ///< the rate
   std::string out_dir_;              ///< where log.csv and faults.csv go
   bool progress_;                    ///< progress line on stderr

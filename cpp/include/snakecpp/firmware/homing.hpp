@@ -35,7 +35,7 @@
 #include <string>
 
 #include "snakecpp/firmware/bus_config.hpp"
-#include "snakecpp/types.hpp"
+#include "snakecpp/math/types.hpp"
 
 namespace snakecpp::firmware {
 

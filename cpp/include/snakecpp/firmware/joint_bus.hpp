@@ -41,7 +41,7 @@
 #include "snakecpp/firmware/bus_config.hpp"
 #include "snakecpp/firmware/joint_map.hpp"
 #include "snakecpp/firmware/stop_cause.hpp"
-#include "snakecpp/types.hpp"
+#include "snakecpp/math/types.hpp"
 
 namespace snakecpp::firmware {
 

@@ -8,7 +8,7 @@
 ///     snakecpp::VectorN<double> pitch;
 ///     snakecpp::firmware::lift_pattern(9, rec.grounded, 0.05, pitch);   // 8 pitch angles [rad]
 ///
-/// Geometry (Section III, DESIGN.md): pitch joint i carries wheel i (i = 0..n-2), the tail wheel n-1 sits at the
+/// Geometry (Section III, docs/conventions.md): pitch joint i carries wheel i (i = 0..n-2), the tail wheel n-1 sits at the
 /// rear end of the last link, consecutive wheels are 2l apart along the body and the head tip is 2l in front of
 /// wheel 0. Sign: a positive pitch angle turns the part *behind* the joint upward (rear part up).
 ///
@@ -32,7 +32,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "snakecpp/types.hpp"
+#include "snakecpp/math/types.hpp"
 
 namespace snakecpp::firmware {
 

@@ -35,7 +35,7 @@
 #include <thread>
 #include <vector>
 
-#include "snakecpp/log.hpp"
+#include "snakecpp/io/log_writer.hpp"
 
 namespace snakecpp::firmware {
 
@@ -44,9 +44,9 @@ class LogRing {
  public:
   /// Opens `path` (the header of `snakecpp simulate`'s log.csv plus `extra` columns, at most 4) and starts the
   /// writer. \throws std::runtime_error if the file cannot be opened.
-  LogRing(const std::string& path, int n, std::vector<std::string> extra, std::size_t capacity = 256)
-      : writer_(path, n, extra), slots_(capacity), extra_count_(extra.size()), scratch_(extra.size(), 0.0) {
-    if (extra.size() > kMaxExtra) throw std::invalid_argument("LogRing: at most 4 extra columns");
+  LogRing(const std::string& path, LogLayout layout, std::size_t capacity = 256)
+      : writer_(path, layout), slots_(capacity), extra_count_(layout.extra.size()), scratch_(layout.extra.size(), 0.0) {
+    if (extra_count_ > kMaxExtra) throw std::invalid_argument("LogRing: at most 4 extra columns");
     thread_ = std::thread([this] { run(); });
   }
   LogRing(const LogRing&) = delete;
@@ -76,7 +76,14 @@ class LogRing {
       stop_.store(true, std::memory_order_release);
       thread_.join();
     }
-    writer_.close();
+    try {
+      writer_.close();
+    } catch (const std::exception& e) {  // the last rows did not reach the disk: the run reports it (exit 11)
+      if (!failed_.load(std::memory_order_acquire)) {
+        error_ = e.what();
+        failed_.store(true, std::memory_order_release);
+      }
+    }
   }
 
   /// Why writing failed ("" if it did not); "the log writer fell behind" when push found the ring full.

@@ -1,0 +1,125 @@
+#pragma once
+/// \file control/mode_selection.hpp
+/// Mode selection by the optimisation of eqs. (18)-(19), with a prediction horizon, for either model.
+///
+/// J(sigma) = phi(q_hat(t_p)) + integral_{t_k}^{t_p} Gamma(q_hat, u) dtau,  phi = Gamma = V_m   (eq. 19)
+///
+/// With t_p = t_k (horizon 0) this is the paper's selection, the largest V_m now. With t_p > t_k each candidate is
+/// simulated forward under the controller, in the kinematic model, with its mode held; the integral is a left
+/// Riemann sum over control periods. The paper's authors dropped the horizon to save computation; for the planar
+/// n = 9 robot one prediction over all 80 candidates fits in a control period (docs/speed.md).
+///
+/// Optional terms, off by default (weights 0), extend J with what the prediction sees and V_m does not, all
+/// subtracted from J:
+///   - joint_weight  * max(0, max_tau max_k |phi_k| - c_phi)     (the worst predicted joint excursion)
+///   - stop_weight   * (fraction of predicted steps stopped by eq. (20), or `limited` by the clamped resolution)
+///   - centre_weight * sum_k phi_k(t_p)^2                         (joint centring at the end of the horizon)
+///   - error_weight  * max_tau max(|e_h|, |e_k|)                   (the worst predicted position error [m])
+/// With the clamped resolution (two_point_controller.hpp) the prediction sees where the joint limits would cost
+/// tracking accuracy, and error_weight steers away from those modes (docs/joint_limits.md).
+///
+/// Tutorial
+/// --------
+///     snakecpp::PredictiveModeSelector<snakecpp::PlanarModeld> sel(model, wheel, gains, {40, 0.05, 1});
+///     double J = sel.objective(t, state, candidate, target);
+///     auto [index, J_best] = sel.select(t, state, candidates, target);
+///
+/// Cost: one predicted step is one controller step plus one RK4 step of the simulator.
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "snakecpp/control/best_candidate.hpp"
+#include "snakecpp/control/model_traits.hpp"
+
+namespace snakecpp {
+
+template <class Model>
+class PredictiveModeSelector {
+ public:
+  using Traits = ModelTraits<Model>;
+  using State = typename Traits::State;
+  using Target = typename Traits::Target;
+
+  /// A selector that predicts with its own controller (same gains) and simulator.
+  /// \throws std::invalid_argument on a horizon outside 0..kMaxPredictionSteps or dt <= 0.
+  PredictiveModeSelector(const Model& model, int wheel, const typename Traits::Gains& gains,
+                         const PredictionSettings& settings)
+      : controller_(Traits::make_controller(model, wheel, gains)),
+        sim_(model, settings.substeps),
+        settings_(settings) {
+    if (settings.steps < 0 || settings.steps > kMaxPredictionSteps)
+      throw std::invalid_argument("horizon steps = " + std::to_string(settings.steps) +
+                                  " is out of range: need 0 <= steps <= " + std::to_string(kMaxPredictionSteps));
+    if (!(settings.dt > 0)) throw std::invalid_argument("dt must be > 0");
+  }
+
+  /// The settings.
+  const PredictionSettings& settings() const { return settings_; }
+  /// The controller the prediction runs.
+  typename Traits::Controller& controller() { return controller_; }
+
+  /// J of eq. (19) for one candidate, predicted from `state` at time t.
+  double objective(double t, const State& state, const Grounded& mode, const Target& target) {
+    const auto& q0 = Traits::joints(state);
+    if (settings_.steps == 0) return controller_.mode_cost(state.head, q0, mode);
+    const double c_phi = controller_.gains().c_phi;
+    pred_ = state;
+    double integral = 0, worst_phi = 0, worst_e = 0;
+    int stops = 0;
+    typename Traits::W w_d, w_d_dot;
+    for (int j = 0; j < settings_.steps; ++j) {
+      target.at(t + j * settings_.dt, w_d, w_d_dot);
+      in_ = controller_.input(pred_.head, Traits::joints(pred_), mode, w_d, w_d_dot);
+      integral += in_.V_m * settings_.dt;
+      stops += in_.stopped || in_.status == InputStatus::limited;
+      worst_e = std::max({worst_e, Traits::head_position_error(in_.error), Traits::point_position_error(in_.error)});
+      sim_.step(pred_, in_.u, mode, settings_.dt);
+      worst_phi = std::max(worst_phi, Traits::joints(pred_).cwiseAbs().maxCoeff());
+    }
+    double J = controller_.mode_cost(pred_.head, Traits::joints(pred_), mode) + integral;
+    J -= settings_.joint_weight * std::max(0.0, worst_phi - c_phi);
+    J -= settings_.stop_weight * static_cast<double>(stops) / settings_.steps;
+    J -= settings_.centre_weight * Traits::joints(pred_).squaredNorm();
+    J -= settings_.error_weight * worst_e;
+    return J;
+  }
+
+  /// Whether eq. (20) stops the input of `mode` at `state` now (with the target at time t).
+  bool stops_now(double t, const State& state, const Grounded& mode, const Target& target) {
+    typename Traits::W w_d, w_d_dot;
+    target.at(t, w_d, w_d_dot);
+    return controller_.input(state.head, Traits::joints(state), mode, w_d, w_d_dot).stopped;
+  }
+
+  /// The candidate of largest J: (index, J). \throws std::invalid_argument on an empty candidate set.
+  std::pair<int, double> select(double t, const State& state, const std::vector<Grounded>& modes,
+                                const Target& target) {
+    return best_candidate(modes, [&](const Grounded& g) { return objective(t, state, g, target); });
+  }
+
+  /// The candidate of largest J among those whose input at `state` is not stopped by eq. (20) now: (index, J),
+  /// or (-1, -inf) when every candidate stops. The loop calls it on a stop (`[control] reselect_on_stop`), so the
+  /// robot leaves a stop at once instead of at the next t_sigma, before the target has run away and the error has
+  /// grown the input past u_lim for every mode (the latch of eq. 20).
+  std::pair<int, double> select_unstopped(double t, const State& state, const std::vector<Grounded>& modes,
+                                          const Target& target) {
+    const auto best = best_candidate(modes, [&](const Grounded& g) {
+      if (stops_now(t, state, g, target)) return -std::numeric_limits<double>::infinity();
+      return objective(t, state, g, target);
+    });
+    if (!(best.second > -std::numeric_limits<double>::infinity())) return {-1, best.second};
+    return best;
+  }
+
+ private:
+  typename Traits::Controller controller_;
+  typename Traits::Simulator sim_;
+  PredictionSettings settings_;
+  State pred_;
+  typename Traits::Input in_;
+};
+
+}  // namespace snakecpp

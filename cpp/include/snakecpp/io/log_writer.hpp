@@ -1,0 +1,143 @@
+#pragma once
+/// \file io/log_writer.hpp
+/// log.csv: one row per control step, the same layout from every engine (`snakecpp simulate` on the kinematic
+/// engine or MuJoCo, `snake-controller`) and for both models. Every row is flushed as it is written, so a crash
+/// leaves a readable log up to the last step; a failed write is an error, never silent.
+///
+/// Tutorial
+/// --------
+///     snakecpp::LogWriter log("runs/x/log.csv", snakecpp::log_layout(loop.model(), {"x_com", "y_com"}));
+///     log.write(record, extra_values);      // extra_values: one double per extra column
+///
+/// Columns, in this order (docs/logs.md lists them with units):
+///   t, the measured w (planar: x_h, y_h, theta_h, x_k, y_k, theta_k; 3D: x_h, y_h, z_h, roll_h, pitch_h,
+///   theta_h, then the same with _k for the tail), the target w_d (the same names with a "d" after the quantity:
+///   xd_h, ..., thetad_k), e_0 .. e_{W-1} (w_d - w), phi_0 .. phi_{J-1} (planar phi; 3D phi_bar), u_0 .. u_{J-1},
+///   mode, grounded, V_m, V_u, stopped, slip, status, J, selected, then the loop's and the engine's extra columns.
+/// `grounded` is a string of 0/1 from head to tail (1 = grounded); `stopped` and `selected` are 0/1.
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "snakecpp/control/loop.hpp"
+
+namespace snakecpp {
+
+/// The shape of a log: the regulated variables' names, the joint and wheel counts, the extra columns.
+struct LogLayout {
+  std::vector<std::string> w_names;  ///< the measured w's column names (6 planar, 12 in 3D)
+  int joints = 0;                    ///< phi_* and u_* columns
+  int wheels = 0;                    ///< characters of `grounded`
+  std::vector<std::string> extra;    ///< extra columns, after `selected`
+};
+
+/// The layout of a log of `model` with the given extra columns.
+template <class Model>
+LogLayout log_layout(const Model& model, std::vector<std::string> extra = {}) {
+  using T = ModelTraits<Model>;
+  return {T::w_names(), T::joint_count(model), T::wheel_count(model), std::move(extra)};
+}
+
+/// The column names of a log.
+inline std::vector<std::string> log_columns(const LogLayout& layout) {
+  std::vector<std::string> c = {"t"};
+  for (const auto& w : layout.w_names) c.push_back(w);
+  for (const auto& w : layout.w_names) {  // x_h -> xd_h: the target of the same quantity
+    const auto bar = w.rfind('_');
+    c.push_back(w.substr(0, bar) + "d" + w.substr(bar));
+  }
+  for (std::size_t i = 0; i < layout.w_names.size(); ++i) c.push_back("e_" + std::to_string(i));
+  for (int i = 0; i < layout.joints; ++i) c.push_back("phi_" + std::to_string(i));
+  for (int i = 0; i < layout.joints; ++i) c.push_back("u_" + std::to_string(i));
+  for (const char* s : {"mode", "grounded", "V_m", "V_u", "stopped", "slip", "status", "J", "selected"}) c.push_back(s);
+  for (const auto& e : layout.extra) c.push_back(e);
+  return c;
+}
+
+class LogWriter {
+ public:
+  /// Opens (truncates) `path` and writes the header. \throws std::runtime_error if it cannot.
+  LogWriter(const std::string& path, LogLayout layout) : layout_(std::move(layout)), path_(path) {
+    if (layout_.joints < 1 || layout_.joints > kMaxWheels || layout_.wheels < 1 || layout_.wheels > layout_.joints)
+      throw std::invalid_argument("log: a layout of " + std::to_string(layout_.joints) + " joints and " +
+                                  std::to_string(layout_.wheels) + " wheels is out of range: need 1 <= wheels <= " +
+                                  "joints <= " + std::to_string(kMaxWheels));
+    file_ = std::fopen(path.c_str(), "w");
+    if (!file_) throw std::runtime_error("log: cannot open " + path + " for writing: " + std::strerror(errno));
+    const auto cols = log_columns(layout_);
+    for (size_t i = 0; i < cols.size(); ++i) std::fprintf(file_, "%s%s", i ? "," : "", cols[i].c_str());
+    std::fputc('\n', file_);
+    flush();
+  }
+  LogWriter(const LogWriter&) = delete;
+  LogWriter& operator=(const LogWriter&) = delete;
+  ~LogWriter() {
+    if (file_) std::fclose(file_);
+  }
+
+  /// The layout.
+  const LogLayout& layout() const { return layout_; }
+
+  /// Appends one row and flushes it. A record of another size than the layout's, or extra values of another count,
+  /// is refused before anything is written. \throws std::runtime_error when the write fails (disk full, ...).
+  template <int Dim>
+  void write(const StepRecordT<Dim>& r, const double* extra, std::size_t extra_count) {
+    if (!file_) throw std::runtime_error("log: write after close");
+    if (static_cast<std::size_t>(Dim) != layout_.w_names.size() || r.phi.size() != layout_.joints ||
+        r.u.size() != layout_.joints)
+      throw std::invalid_argument("log: the record has " + std::to_string(Dim) + " regulated variables and " +
+                                  std::to_string(r.phi.size()) + " joints, the log " +
+                                  std::to_string(layout_.w_names.size()) + " and " + std::to_string(layout_.joints));
+    if ((r.grounded >> layout_.wheels).any())
+      throw std::invalid_argument("log: the record grounds a wheel beyond the log's " + std::to_string(layout_.wheels));
+    if (extra_count != layout_.extra.size())
+      throw std::invalid_argument("log: expected " + std::to_string(layout_.extra.size()) + " extra values, got " +
+                                  std::to_string(extra_count));
+    std::fprintf(file_, "%.4f", r.t);
+    for (int i = 0; i < Dim; ++i) std::fprintf(file_, ",%.9g", r.w(i));
+    for (int i = 0; i < Dim; ++i) std::fprintf(file_, ",%.9g", r.w_d(i));
+    for (int i = 0; i < Dim; ++i) std::fprintf(file_, ",%.9g", r.error(i));
+    for (int i = 0; i < layout_.joints; ++i) std::fprintf(file_, ",%.9g", r.phi(i));
+    for (int i = 0; i < layout_.joints; ++i) std::fprintf(file_, ",%.9g", r.u(i));
+    std::fprintf(file_, ",%d,", r.mode);
+    for (int i = 0; i < layout_.wheels; ++i) std::fputc(r.grounded.test(i) ? '1' : '0', file_);
+    std::fprintf(file_, ",%.9g,%.9g,%d,%.9g,%s,%.9g,%d", r.V_m, r.V_u, r.stopped ? 1 : 0, r.slip,
+                 to_string(r.status), r.J, r.selected ? 1 : 0);
+    for (std::size_t i = 0; i < extra_count; ++i) std::fprintf(file_, ",%.9g", extra[i]);
+    std::fputc('\n', file_);
+    flush();
+  }
+
+  /// The same with the extra values as a vector.
+  template <int Dim>
+  void write(const StepRecordT<Dim>& r, const std::vector<double>& extra = {}) {
+    write(r, extra.data(), extra.size());
+  }
+
+  /// Flushes and closes the file (also done by the destructor, which cannot report a failure: call close()).
+  /// \throws std::runtime_error when the last data could not be written.
+  void close() {
+    if (!file_) return;
+    std::FILE* f = file_;
+    file_ = nullptr;
+    const bool ok = std::fflush(f) == 0 && !std::ferror(f);
+    const int err = errno;
+    const bool closed = std::fclose(f) == 0;
+    if (!ok || !closed) throw std::runtime_error("log: writing " + path_ + " failed: " + std::strerror(err));
+  }
+
+ private:
+  void flush() {
+    if (std::fflush(file_) != 0 || std::ferror(file_))
+      throw std::runtime_error("log: writing " + path_ + " failed: " + std::strerror(errno));
+  }
+
+  LogLayout layout_;
+  std::string path_;
+  std::FILE* file_ = nullptr;
+};
+
+}  // namespace snakecpp

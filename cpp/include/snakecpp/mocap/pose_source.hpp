@@ -1,0 +1,60 @@
+#pragma once
+/// \file mocap/pose_source.hpp
+/// Where the loop gets the head pose p_h = (x_h, y_h, theta_h) each cycle: the interface every source implements.
+///
+/// Tutorial
+/// --------
+///     SimulatedPoseSource src(cfg, mocap_cfg);      // firmware/simulated_pose.hpp, the embedded default
+///     src.start(initial_phi, now);
+///     // each cycle, after the joints were read:
+///     src.observe_joints(phi_measured, now);
+///     const PoseSample& p = src.latest();          // p.head, p.stamp
+///     if (now - p.stamp > timeout) ...             // stale: the loop stops (exit 8)
+///
+/// Sources: `SimulatedPoseSource` (firmware/simulated_pose.hpp, [mocap] source = "simulated", the embedded
+/// default) and `UdpPoseSource` (firmware/udp_pose.hpp, source = "udp"): a motion-capture client as in the
+/// paper's Section V ("the latest captured values are used in the controller"): a receive thread keeps the
+/// newest head pose of a datagram stream; `observe_joints` takes it; `latest` returns it.
+///
+/// \warning `latest()` must not block or allocate: the loop calls it once per cycle inside its deadline.
+#include <csignal>
+#include <cstddef>
+
+#include "snakecpp/math/types.hpp"
+
+namespace snakecpp::mocap {
+
+/// One head pose measurement.
+struct PoseSample {
+  Vector3<double> head = Vector3<double>::Zero();  ///< p_h = (x_h, y_h, theta_h) [m, m, rad]
+  double stamp = -1;                               ///< the loop clock's time of the measurement [s]; < 0: none yet
+  bool valid = false;                              ///< false until the first measurement
+};
+
+/// The interface of a head pose source.
+class HeadPoseSource {
+ public:
+  virtual ~HeadPoseSource() = default;
+  /// Called before anything moves: waits up to `timeout_s` for the first measurement (returns early, false, when
+  /// `*stop` is set). False: no pose, the loop refuses to start (exit 14). A simulated source is always ready.
+  virtual bool wait_ready(double /*timeout_s*/, const volatile std::sig_atomic_t* /*stop*/) { return true; }
+  /// Called once before the first cycle with the measured yaw angles and the loop time.
+  virtual void start(const VectorN<double>& phi, double now) = 0;
+  /// Called every cycle with the yaw angles just read and the loop time; a simulated source moves its robot
+  /// here, a mocap client ignores it.
+  virtual void observe_joints(const VectorN<double>& phi, double now) = 0;
+  /// Called every cycle after the command is sent: the grounded wheels in force until the next cycle.
+  virtual void commanded(const Grounded& grounded) = 0;
+  /// The newest measurement (no blocking).
+  virtual const PoseSample& latest() const = 0;
+  /// Largest grounded-wheel side slip over the last interval [m/s] (0 if the source cannot tell).
+  virtual double slip() const = 0;
+  /// A short name for logs ("simulated").
+  virtual const char* name() const = 0;
+  /// Measurements rejected so far (malformed, out of order); 0 for a source that cannot reject.
+  virtual std::size_t rejected() const { return 0; }
+  /// A sentence on the last rejection ("" if none); valid until the next observe_joints.
+  virtual const char* last_reject() const { return ""; }
+};
+
+}  // namespace snakecpp::mocap

@@ -1,0 +1,212 @@
+// ControlLoop, KinematicEngine and run_experiment over both models: one typed test suite, instantiated for the
+// planar model (Section V's robot) and the 3D model (the handcart robot), as manif runs one suite over every group.
+// Its own executable: it replaces the global operator new to count allocations.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "snakecpp/control/experiment.hpp"
+#include "snakecpp/control/setup.hpp"
+
+#include "allocation_counter.hpp"
+using snakecpp::test::allocations;
+
+using namespace snakecpp;
+
+namespace {
+
+/// The config of each model that the suite runs: Section V with the paper's gains (tail-ward), and
+/// examples/handcart.toml; `extra` lines "[section]" / "key = value" override it.
+template <class Model>
+struct Setting;
+
+/// "[control]\nkey = value\n" as dotted-key overrides.
+std::vector<config::Override> overrides_of(const std::string& extra) {
+  std::vector<config::Override> out;
+  std::string section;
+  std::size_t at = 0;
+  while (at < extra.size()) {
+    const std::size_t end = extra.find('\n', at);
+    const std::string line = extra.substr(at, end - at);
+    at = end == std::string::npos ? extra.size() : end + 1;
+    if (line.empty()) continue;
+    if (line.front() == '[') {
+      section = line.substr(1, line.size() - 2);
+    } else {
+      const auto eq = line.find(" = ");
+      out.emplace_back(section + "." + line.substr(0, eq), line.substr(eq + 3));
+    }
+  }
+  return out;
+}
+
+template <>
+struct Setting<PlanarModeld> {
+  static config::Config config(const std::string& extra = "") {
+    return config::load_file(std::string(SNAKECPP_SOURCE_DIR) + "/examples/tracking_paper.toml", overrides_of(extra));
+  }
+  static LoopSpec<PlanarModeld> spec(const config::Config& c) { return planar_loop_spec(c); }
+};
+
+template <>
+struct Setting<spatial::SpatialModeld> {
+  static config::Config config(const std::string& extra = "") {
+    return config::load_file(std::string(SNAKECPP_SOURCE_DIR) + "/examples/handcart.toml", overrides_of(extra));
+  }
+  static LoopSpec<spatial::SpatialModeld> spec(const config::Config& c) { return spatial_loop_spec(c); }
+};
+
+template <class Model>
+class ControlLoopTest : public ::testing::Test {
+ protected:
+  using Traits = ModelTraits<Model>;
+  using Loop = ControlLoop<Model>;
+  using Engine = KinematicEngine<Model>;
+};
+
+using Models = ::testing::Types<PlanarModeld, spatial::SpatialModeld>;
+TYPED_TEST_SUITE(ControlLoopTest, Models);
+
+}  // namespace
+
+// After construction neither the loop's step (with its mode selection and the stop rule) nor the engine's step
+// touches the heap.
+TYPED_TEST(ControlLoopTest, StepAllocatesNothing) {
+  using Traits = typename TestFixture::Traits;
+  const auto cfg = Setting<TypeParam>::config("[control]\nreselect_on_stop = true\n");
+  typename TestFixture::Loop loop(Setting<TypeParam>::spec(cfg));
+  typename TestFixture::Engine engine(loop.model(), loop.initial_state(), kinematic_engine_options(cfg), cfg.control.dt);
+  typename Traits::Head head;
+  typename Traits::Joints q(Traits::joint_count(loop.model()));
+  engine.measure(head, q);
+  engine.apply(loop.step(head, q).u, loop.record().grounded, cfg.control.dt);  // warm up
+  const long before = allocations();
+  double sink = 0;
+  for (int k = 1; k < 3 * loop.steps_per_mode(); ++k) {  // three selections
+    engine.measure(head, q);
+    const auto& r = loop.step(head, q);
+    sink += engine.apply(r.u, r.grounded, cfg.control.dt) + r.V_m;
+  }
+  EXPECT_EQ(allocations() - before, 0) << "heap allocations in the " << Traits::kName << " control step";
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TYPED_TEST(ControlLoopTest, CounterSeesAllocations) {
+  const long before = allocations();
+  auto* v = new std::vector<double>(100);
+  EXPECT_GT(allocations() - before, 0);
+  delete v;
+}
+
+// Without stops and without reselect_on_stop, a mode is selected exactly at k mod round(t_sigma / dt) = 0, and the
+// record carries the sizes of the model.
+TYPED_TEST(ControlLoopTest, SelectsOnTheTSigmaGrid) {
+  using Traits = typename TestFixture::Traits;
+  const auto cfg = Setting<TypeParam>::config("[control]\nu_lim = 0.0\nreselect_on_stop = false\n");
+  typename TestFixture::Loop loop(Setting<TypeParam>::spec(cfg));
+  typename TestFixture::Engine engine(loop.model(), loop.initial_state(), kinematic_engine_options(cfg), cfg.control.dt);
+  typename Traits::Head head;
+  typename Traits::Joints q(Traits::joint_count(loop.model()));
+  const int spm = loop.steps_per_mode();
+  for (int k = 0; k < 2 * spm + 1; ++k) {
+    engine.measure(head, q);
+    const auto& r = loop.step(head, q);
+    EXPECT_EQ(r.selected, k % spm == 0) << "step " << k;
+    EXPECT_EQ(r.step, k);
+    EXPECT_DOUBLE_EQ(r.t, k * cfg.control.dt);
+    EXPECT_EQ(r.phi.size(), Traits::joint_count(loop.model()));
+    EXPECT_EQ(r.wheels, Traits::wheel_count(loop.model()));
+    EXPECT_FALSE(r.stopped);
+    engine.apply(r.u, r.grounded, cfg.control.dt);
+  }
+}
+
+// reselect_on_stop means one thing for both models: a step that eq. (20) stops runs, in the same step, the best of
+// the candidates it does not stop. With u_lim between the smallest input over the candidates and the selected
+// mode's, the first step off the target stops without it and runs another mode with it.
+TYPED_TEST(ControlLoopTest, ReselectOnStopRunsAnUnstoppedModeInTheSameStep) {
+  using Traits = typename TestFixture::Traits;
+  const auto probe_cfg = Setting<TypeParam>::config("[control]\nu_lim = 0.0\n");
+  typename TestFixture::Loop probe(Setting<TypeParam>::spec(probe_cfg));
+  auto s = probe.initial_state();
+  s.head(0) += 0.02;  // 2 cm off the target: every mode needs an input
+  const auto r0 = probe.step(s.head, Traits::joints(s));
+  typename Traits::W w_d, w_d_dot;
+  probe.target().at(0.0, w_d, w_d_dot);
+  double u_min = 1e300;
+  for (const auto& g : probe.modes()) {
+    const auto in = probe.controller().input(s.head, Traits::joints(s), g, w_d, w_d_dot);
+    if (!in.stopped) u_min = std::min(u_min, in.u.norm());
+  }
+  const double u_first = r0.u.norm();
+  ASSERT_LT(u_min, u_first) << "the test needs a mode with a smaller input than the selected one";
+  const double u_lim = 0.5 * (u_min + u_first);
+  for (const bool reselect : {false, true}) {
+    const auto cfg = Setting<TypeParam>::config("[control]\nu_lim = " + std::to_string(u_lim) +
+                                                "\nreselect_on_stop = " + (reselect ? "true" : "false") + "\n");
+    typename TestFixture::Loop loop(Setting<TypeParam>::spec(cfg));
+    const auto& r = loop.step(s.head, Traits::joints(s));
+    if (!reselect) {
+      EXPECT_TRUE(r.stopped);
+      EXPECT_EQ(r.mode, r0.mode);
+      EXPECT_EQ(r.u.norm(), 0.0);
+    } else {
+      EXPECT_FALSE(r.stopped);
+      EXPECT_NE(r.mode, r0.mode);
+      EXPECT_TRUE(r.selected);
+      EXPECT_LE(r.u.norm(), u_lim + 1e-12);
+    }
+  }
+}
+
+// A measured second control point: the controller's error is taken against it. Measured where the forward
+// kinematics put it, nothing changes; measured 5 mm off in x, the x error of the point changes by those 5 mm.
+TYPED_TEST(ControlLoopTest, MeasuredSecondPointSetsItsError) {
+  using Traits = typename TestFixture::Traits;
+  const auto cfg = Setting<TypeParam>::config();
+  typename TestFixture::Loop a(Setting<TypeParam>::spec(cfg)), b(Setting<TypeParam>::spec(cfg)),
+      c(Setting<TypeParam>::spec(cfg));
+  const auto& s = a.initial_state();
+  const auto w = a.controller().regulated(s.head, Traits::joints(s));
+  typename Traits::Point p = w.template tail<Traits::Point::RowsAtCompileTime>();
+  const auto ra = a.step(s.head, Traits::joints(s));
+  const auto rb = b.step(s.head, Traits::joints(s), p);
+  EXPECT_EQ(ra.mode, rb.mode);
+  EXPECT_LT((ra.u - rb.u).norm(), 1e-12);
+  EXPECT_LT((ra.error - rb.error).norm(), 1e-12);
+  p(0) += 0.005;
+  const auto rc = c.step(s.head, Traits::joints(s), p);
+  const int x_point = Traits::kW / 2;
+  EXPECT_NEAR(rc.error(x_point) - ra.error(x_point), -0.005, 1e-12);
+  EXPECT_NEAR(rc.w(x_point), ra.w(x_point) + 0.005, 1e-12);
+}
+
+// run_experiment writes one flushed row per step with the loop's and the engine's columns; a record of another
+// size is refused before anything is written.
+TYPED_TEST(ControlLoopTest, RunExperimentWritesEveryRowAndRefusesAForeignRecord) {
+  const auto cfg = Setting<TypeParam>::config("[control]\nduration = 1.0\n");
+  typename TestFixture::Loop loop(Setting<TypeParam>::spec(cfg));
+  typename TestFixture::Engine engine(loop.model(), loop.initial_state(), kinematic_engine_options(cfg), cfg.control.dt);
+  const std::string path = ::testing::TempDir() + "loop_" + TestFixture::Traits::kName + ".csv";
+  {
+    LogWriter log(path, experiment_log_layout(loop, engine));
+    EXPECT_EQ(run_experiment(loop, engine, log, cfg.steps()), 20);
+    StepRecordT<TestFixture::Traits::kW == 6 ? 12 : 6> foreign;
+    foreign.phi.setZero(3);
+    foreign.u.setZero(3);
+    EXPECT_THROW(log.write(foreign), std::invalid_argument);
+    log.close();
+  }
+  std::ifstream in(path);
+  std::string header, line;
+  std::getline(in, header);
+  int rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_EQ(rows, 20);
+  EXPECT_EQ(header.rfind("t,x_h,y_h,", 0), 0u) << header;
+  EXPECT_NE(header.find(",x_k,"), std::string::npos) << "the second point is _k in both models: " << header;
+}
