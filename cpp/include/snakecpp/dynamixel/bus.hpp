@@ -3,7 +3,8 @@
 /// The master of one Dynamixel Protocol 2.0 bus: `Bus` encodes an instruction, sends it over a SerialPort,
 /// waits for the status packet(s) with a timeout computed from the baud rate and the expected reply size,
 /// retries transient faults a bounded number of times, and reports every outcome as a BusStatus that names
-/// the servo and the fault.
+/// the servo and the fault. The waiting and retrying is ReplyWaiter's (reply_waiter.hpp); what each
+/// instruction's reply looks like is in replies.hpp.
 ///
 /// Tutorial (start-up: find the servos, configure them one by one)
 /// ----------------------------------------------------------------
@@ -39,17 +40,20 @@
 #include "snakecpp/dynamixel/instructions.hpp"
 #include "snakecpp/dynamixel/packet.hpp"
 #include "snakecpp/dynamixel/protocol.hpp"
+#include "snakecpp/dynamixel/replies.hpp"
+#include "snakecpp/dynamixel/reply_waiter.hpp"
 #include "snakecpp/dynamixel/serial_port.hpp"
 
 namespace snakecpp::dynamixel {
 
-/// The master of one bus.
+/// The master of one bus. Each call encodes its instruction into one reused buffer and hands it, with the
+/// shape of the reply it expects (replies.hpp), to the one wait-and-retry loop (reply_waiter.hpp); so every
+/// instruction times out, counts and retries by the same rules.
 class Bus {
  public:
-  Bus() {
-    tx_.reserve(1024);
-    rx_.params.reserve(1024);
-  }
+  Bus() { tx_.reserve(1024); }  // room for any packet of the control loop: no allocation per cycle
+  Bus(const Bus&) = delete;     // one master per port (and the waiter refers to this bus's members)
+  Bus& operator=(const Bus&) = delete;
 
   /// Opens the port. \throws std::system_error / std::invalid_argument naming the port or the setting.
   void open(const std::string& path, const BusOptions& options) {
@@ -59,7 +63,7 @@ class Bus {
       throw std::invalid_argument("status_return_level = " + std::to_string(options.status_return_level) +
                                   " is out of range: need 0 <= status_return_level <= 2");
     options_ = options;
-    parser_ = Parser(options.max_length);
+    waiter_.set_max_length(options.max_length);
     port_.open(path, options.serial);
   }
   /// Closes the port.
@@ -80,11 +84,12 @@ class Bus {
   /// Ping; fills `info` on success.
   BusStatus ping(std::uint8_t id, PingInfo* info = nullptr) {
     encode_ping(tx_, id);
-    BusStatus st = transact(id, 3, true);
+    BusStatus st = status_transaction(id, 3, true);
     if (st.ok() && info) {
+      const Packet& rx = waiter_.last_reply();
       info->id = id;
-      info->model_number = static_cast<std::uint16_t>(get_le(rx_.data(), 2));
-      info->firmware = rx_.data()[2];
+      info->model_number = static_cast<std::uint16_t>(get_le(rx.data(), 2));
+      info->firmware = rx.data()[2];
     }
     return st;
   }
@@ -105,20 +110,9 @@ class Bus {
   /// Broadcast ping: every servo answers in turn; collects replies for `timeout_s`.
   std::vector<PingInfo> broadcast_ping(double timeout_s = 0.1) {
     encode_ping(tx_, kBroadcastId);
-    send();
     std::vector<PingInfo> found;
-    const double deadline = detail::monotonic_s() + timeout_s;
-    for (;;) {
-      while (parser_.next(rx_)) {
-        if (rx_.is_status() && rx_.data_size() == 3) {
-          PingInfo info{rx_.id, static_cast<std::uint16_t>(get_le(rx_.data(), 2)), rx_.data()[2]};
-          found.push_back(info);
-        }
-      }
-      const double left = deadline - detail::monotonic_s();
-      if (left <= 0) break;
-      receive(left);
-    }
+    detail::BroadcastPingReplies replies(timeout_s, found);
+    waiter_.transact(tx_, replies);
     std::sort(found.begin(), found.end(), [](const PingInfo& a, const PingInfo& b) { return a.id < b.id; });
     return found;
   }
@@ -126,8 +120,11 @@ class Bus {
   /// Read of `length` raw bytes at `address` into `out`.
   BusStatus read(std::uint8_t id, std::uint16_t address, std::uint16_t length, std::uint8_t* out) {
     encode_read(tx_, id, address, length);
-    BusStatus st = transact(id, length, options_.status_return_level >= 1);
-    if (st.ok() && out && error_code(st.error) == ErrorCode::kNone) std::copy(rx_.data(), rx_.data() + length, out);
+    BusStatus st = status_transaction(id, length, options_.status_return_level >= 1);
+    if (st.ok() && out && error_code(st.error) == ErrorCode::kNone) {
+      const Packet& rx = waiter_.last_reply();
+      std::copy(rx.data(), rx.data() + length, out);
+    }
     return st;
   }
   /// Read of one item as its (signed) value.
@@ -143,7 +140,7 @@ class Bus {
   /// Write of `length` raw bytes at `address` (`id` may be the broadcast ID: no reply).
   BusStatus write(std::uint8_t id, std::uint16_t address, const std::uint8_t* data, std::uint16_t length) {
     encode_write(tx_, id, address, data, length);
-    return transact(id, 0, id != kBroadcastId && options_.status_return_level >= 2);
+    return acknowledged(id);
   }
   /// Write of one item, range-checked first. \throws std::invalid_argument naming the item and its range.
   BusStatus write(std::uint8_t id, const Item& it, std::int64_t value) {
@@ -177,22 +174,22 @@ class Bus {
   /// Reg Write: registered, executed by action().
   BusStatus reg_write(std::uint8_t id, std::uint16_t address, const std::uint8_t* data, std::uint16_t length) {
     encode_reg_write(tx_, id, address, data, length);
-    return transact(id, 0, id != kBroadcastId && options_.status_return_level >= 2);
+    return acknowledged(id);
   }
   /// Action: executes registered writes (broadcast: no reply).
   BusStatus action(std::uint8_t id = kBroadcastId) {
     encode_action(tx_, id);
-    return transact(id, 0, id != kBroadcastId && options_.status_return_level >= 2);
+    return acknowledged(id);
   }
   /// Reboot (clears hardware errors; RAM items return to their defaults, torque off).
   BusStatus reboot(std::uint8_t id) {
     encode_reboot(tx_, id);
-    return transact(id, 0, id != kBroadcastId && options_.status_return_level >= 2);
+    return acknowledged(id);
   }
   /// Factory Reset.
   BusStatus factory_reset(std::uint8_t id, ResetOption option) {
     encode_factory_reset(tx_, id, option);
-    return transact(id, 0, id != kBroadcastId && options_.status_return_level >= 2);
+    return acknowledged(id);
   }
 
   // ---- group instructions ------------------------------------------------------------------------------
@@ -212,7 +209,7 @@ class Bus {
   BusStatus sync_write(std::uint16_t address, std::uint16_t length, const std::uint8_t* ids, std::size_t n,
                        const std::uint8_t* data) {
     encode_sync_write(tx_, address, length, ids, n, data);
-    return transact(kBroadcastId, 0, false);
+    return status_transaction(kBroadcastId, 0, false);
   }
   /// Bulk Read (`fast`: Fast Bulk Read); data of entry i go to out[offset_i...] with offsets the running
   /// sum of lengths.
@@ -224,367 +221,60 @@ class Bus {
       lengths[i] = entries[i].length;
       ids[i] = entries[i].id;
     }
-    BusStatus last;
-    last.instruction = static_cast<std::uint8_t>(fast ? Instruction::kFastBulkRead : Instruction::kBulkRead);
-    for (int attempt = 0; attempt <= options_.retries; ++attempt) {
-      encode_bulk_read(tx_, entries, n, fast);
-      last = collect(fast, ids.data(), lengths.data(), n, out, errors);
-      last.attempts = attempt + 1;
-      if (!last.transient()) break;
-      if (attempt < options_.retries) ++stats_.retries;
-    }
-    return last;
+    encode_bulk_read(tx_, entries, n, fast);
+    detail::BulkReadReplies replies(fast, ids.data(), lengths.data(), n, out, errors);
+    return waiter_.transact(tx_, replies);
   }
   /// Bulk Write. No reply.
   BusStatus bulk_write(const BulkEntry* entries, std::size_t n) {
     encode_bulk_write(tx_, entries, n);
-    return transact(kBroadcastId, 0, false);
+    return status_transaction(kBroadcastId, 0, false);
   }
 
   /// The last valid status packet received (for tests and diagnostics).
-  const Packet& last_reply() const { return rx_; }
+  const Packet& last_reply() const { return waiter_.last_reply(); }
   /// The last instruction packet sent (stuffed bytes as on the wire).
   const std::vector<std::uint8_t>& last_sent() const { return tx_; }
 
  private:
-  /// Flushes the input and sends tx_.
-  void send() {
-    port_.flush_input();
-    parser_.reset();
-    port_.write_all(tx_.data(), tx_.size());
-  }
-  /// Reads what arrives within `timeout_s` into the parser.
-  void receive(double timeout_s) {
-    std::uint8_t buf[512];
-    const std::size_t got = port_.read_some(buf, sizeof buf, timeout_s);
-    if (got) parser_.push(buf, got);
+  /// An instruction to one servo (or broadcast) already in tx_: one status packet from `id` with `data_len`
+  /// data bytes if `expect_reply`, else none.
+  BusStatus status_transaction(std::uint8_t id, std::size_t data_len, bool expect_reply) {
+    detail::StatusReply reply(id, data_len, expect_reply);
+    return waiter_.transact(tx_, reply);
   }
 
-  /// Sends tx_ (retrying) and, if `expect_reply`, waits for a status packet from `id` with `data_len` bytes.
-  BusStatus transact(std::uint8_t id, std::size_t data_len, bool expect_reply) {
-    ++stats_.transactions;
-    BusStatus st;
-    st.id = id;
-    st.instruction = tx_[kPrefixBytes];
-    for (int attempt = 0; attempt <= options_.retries; ++attempt) {
-      send();
-      st.attempts = attempt + 1;
-      if (!expect_reply) return st;
-      const double timeout = port_.timeout_for(status_bytes(data_len) + 2, options_.return_delay_s);
-      wait_status(id, data_len, timeout, st);
-      if (!st.transient()) return st;
-      if (attempt < options_.retries) ++stats_.retries;
-    }
-    return st;
+  /// An instruction in tx_ that only acknowledges (Write, Reg Write, Action, Reboot, Factory Reset): a status
+  /// packet without data comes from a single servo at Status Return Level 2, never for the broadcast ID.
+  BusStatus acknowledged(std::uint8_t id) {
+    return status_transaction(id, 0, id != kBroadcastId && options_.status_return_level >= 2);
   }
 
-  /// Waits up to `timeout_s` for a status packet from `id` carrying `data_len` data bytes (any size when the
-  /// error number is set). Sets st.fault / st.error.
-  void wait_status(std::uint8_t id, std::size_t data_len, double timeout_s, BusStatus& st) {
-    const double deadline = detail::monotonic_s() + timeout_s;
-    const std::size_t crc0 = parser_.crc_errors() + parser_.false_headers();
-    const std::size_t disc0 = parser_.discarded_bytes();
-    for (;;) {
-      while (parser_.next(rx_)) {
-        if (!rx_.is_status() || rx_.id != id || rx_.params.empty()) {
-          ++stats_.stale;
-          continue;
-        }
-        st.error = rx_.error();
-        if (error_code(st.error) != ErrorCode::kNone) {
-          st.fault = Fault::kServoError;
-          ++stats_.servo_errors;
-          return;
-        }
-        if (rx_.data_size() != data_len) {
-          ++stats_.stale;
-          continue;
-        }
-        st.fault = Fault::kNone;
-        return;
-      }
-      const double left = deadline - detail::monotonic_s();
-      if (left <= 0) break;
-      receive(left);
-    }
-    const bool garbled = parser_.crc_errors() + parser_.false_headers() > crc0 ||
-                         parser_.discarded_bytes() > disc0 || parser_.pending() > 0;
-    st.fault = garbled ? Fault::kCorrupt : Fault::kTimeout;
-    st.error = 0;
-    ++(garbled ? stats_.corrupt : stats_.timeouts);
-  }
-
-  /// Sync Read / Fast Sync Read with retries.
+  /// Sync Read / Fast Sync Read.
   BusStatus group_read(Instruction inst, std::uint16_t address, std::uint16_t length, const std::uint8_t* ids,
                        std::size_t n, std::uint8_t* out, std::uint8_t* errors) {
-    ++stats_.transactions;
-    std::array<std::uint16_t, 256> lengths{};
-    for (std::size_t i = 0; i < n && i < 256; ++i) lengths[i] = length;
+    if (n == 0 || n > 253) {  // nothing sent, but the call counts like any other
+      ++stats_.transactions;
+      BusStatus bad;
+      bad.fault = Fault::kBadReply;
+      bad.instruction = static_cast<std::uint8_t>(inst);
+      return bad;
+    }
     const bool fast = inst == Instruction::kFastSyncRead;
-    BusStatus last;
-    last.instruction = static_cast<std::uint8_t>(inst);
-    if (n == 0 || n > 253) {
-      last.fault = Fault::kBadReply;
-      return last;
-    }
-    // Plain Sync Read retries only the servos still missing; `todo` maps positions of the request.
-    std::array<std::uint8_t, 256> todo_ids{};
-    std::array<std::size_t, 256> todo_pos{};
-    std::size_t todo = n;
-    for (std::size_t i = 0; i < n; ++i) {
-      todo_ids[i] = ids[i];
-      todo_pos[i] = i;
-    }
-    for (int attempt = 0; attempt <= options_.retries; ++attempt) {
-      encode_sync_read(tx_, address, length, todo_ids.data(), fast ? n : todo, fast);
-      std::array<std::uint8_t, 256> errs{};
-      std::array<std::uint8_t, 256> got{};
-      BusStatus st = collect_sync(fast, todo_ids.data(), todo, length, out, todo_pos.data(), errs.data(), got.data());
-      st.attempts = attempt + 1;
-      last = st;
-      if (errors)
-        for (std::size_t k = 0; k < todo; ++k)
-          if (got[k]) errors[todo_pos[k]] = errs[k];
-      if (!st.transient()) return st;
-      if (!fast) {  // keep only the servos that did not answer
-        std::size_t m = 0;
-        for (std::size_t k = 0; k < todo; ++k)
-          if (!got[k]) {
-            todo_ids[m] = todo_ids[k];
-            todo_pos[m] = todo_pos[k];
-            ++m;
-          }
-        todo = m;
-      }
-      if (attempt < options_.retries) ++stats_.retries;
-    }
-    return last;
-  }
-
-  /// One attempt of a (Fast) Sync Read of the `n` servos `ids`; data of servo k goes to out[pos[k] * length].
-  BusStatus collect_sync(bool fast, const std::uint8_t* ids, std::size_t n, std::uint16_t length, std::uint8_t* out,
-                         const std::size_t* pos, std::uint8_t* errs, std::uint8_t* got) {
-    BusStatus st;
-    st.instruction = tx_[kPrefixBytes];
-    send();
-    const double per_reply = options_.return_delay_s;
+    encode_sync_read(tx_, address, length, ids, n, fast);
     if (fast) {
-      const double timeout = port_.timeout_for(fast_sync_reply_bytes(n, length) + 2, per_reply * static_cast<double>(n));
-      st.id = ids[0];
-      wait_fast(ids, n, length, timeout, st);
-      if (st.fault != Fault::kNone) return st;
-      std::array<std::uint16_t, 256> lengths{};
-      for (std::size_t k = 0; k < n; ++k) lengths[k] = length;
-      std::array<FastReplyEntry, 256> entries{};
-      split_fast_reply(rx_, lengths.data(), n, entries.data());
-      st = BusStatus{Fault::kNone, 0, 0, st.instruction, 0};
-      for (std::size_t k = 0; k < n; ++k) {
-        got[k] = 1;
-        errs[k] = entries[k].error;
-        if (error_code(entries[k].error) == ErrorCode::kNone) {
-          if (out) std::copy(entries[k].data, entries[k].data + length, out + pos[k] * length);
-        } else if (st.ok()) {
-          st.fault = Fault::kServoError;
-          st.id = ids[k];
-          st.error = entries[k].error;
-          ++stats_.servo_errors;
-        }
-        if (st.ok() && (entries[k].error & kErrorAlert) && !st.alert()) {
-          st.id = ids[k];
-          st.error = entries[k].error;
-        }
-      }
-      if (st.ok() && !st.alert()) st.id = kBroadcastId;
-      return st;
+      detail::FastSyncReadReply reply(length, ids, n, out, errors);
+      return waiter_.transact(tx_, reply);
     }
-    // Plain Sync Read: one status packet per servo, in request order.
-    const double deadline = detail::monotonic_s() +
-                            port_.timeout_for((status_bytes(length) + 2) * n, per_reply * static_cast<double>(n));
-    const std::size_t crc0 = parser_.crc_errors() + parser_.false_headers();
-    const std::size_t disc0 = parser_.discarded_bytes();
-    std::size_t received = 0;
-    st.id = kBroadcastId;
-    for (;;) {
-      while (received < n && parser_.next(rx_)) {
-        std::size_t k = n;
-        if (rx_.is_status() && !rx_.params.empty())
-          for (std::size_t j = 0; j < n; ++j)
-            if (ids[j] == rx_.id && !got[j]) k = j;
-        if (k == n) {
-          ++stats_.stale;
-          continue;
-        }
-        const std::uint8_t e = rx_.error();
-        if (error_code(e) == ErrorCode::kNone && rx_.data_size() != length) {
-          ++stats_.stale;
-          continue;
-        }
-        got[k] = 1;
-        errs[k] = e;
-        ++received;
-        if (error_code(e) == ErrorCode::kNone) {
-          if (out) std::copy(rx_.data(), rx_.data() + length, out + pos[k] * length);
-          if ((e & kErrorAlert) && st.ok() && !st.alert()) {
-            st.id = rx_.id;
-            st.error = e;
-          }
-        } else if (st.fault != Fault::kServoError) {
-          st.fault = Fault::kServoError;
-          st.id = rx_.id;
-          st.error = e;
-          ++stats_.servo_errors;
-        }
-      }
-      if (received == n) return st;
-      const double left = deadline - detail::monotonic_s();
-      if (left <= 0) break;
-      receive(left);
-    }
-    if (st.fault == Fault::kServoError) return st;  // an answer beats a missing reply
-    for (std::size_t k = 0; k < n; ++k)
-      if (!got[k]) {
-        st.id = ids[k];
-        break;
-      }
-    const bool garbled = parser_.crc_errors() + parser_.false_headers() > crc0 || parser_.discarded_bytes() > disc0 ||
-                         parser_.pending() > 0;
-    st.fault = garbled ? Fault::kCorrupt : Fault::kTimeout;
-    st.error = 0;
-    ++(garbled ? stats_.corrupt : stats_.timeouts);
-    return st;
-  }
-
-  /// Waits for a fast reply (ID 0xFE) that splits into `n` entries with the IDs `ids` in order.
-  void wait_fast(const std::uint8_t* ids, std::size_t n, std::uint16_t length, double timeout_s, BusStatus& st) {
-    const double deadline = detail::monotonic_s() + timeout_s;
-    const std::size_t crc0 = parser_.crc_errors() + parser_.false_headers();
-    const std::size_t disc0 = parser_.discarded_bytes();
-    std::array<std::uint16_t, 256> lengths{};
-    for (std::size_t k = 0; k < n; ++k) lengths[k] = length;
-    std::array<FastReplyEntry, 256> entries{};
-    bool bad_shape = false;
-    for (;;) {
-      while (parser_.next(rx_)) {
-        if (!rx_.is_status() || rx_.id != kBroadcastId) {
-          ++stats_.stale;
-          continue;
-        }
-        // A first servo with an error answers with a short packet (error byte, its ID) or the full shape.
-        if (split_fast_reply(rx_, lengths.data(), n, entries.data()) != static_cast<int>(n)) {
-          if (rx_.params.size() >= 2 && error_code(rx_.params[0]) != ErrorCode::kNone) {
-            st.fault = Fault::kServoError;
-            st.id = rx_.params[1];
-            st.error = rx_.params[0];
-            ++stats_.servo_errors;
-            return;
-          }
-          bad_shape = true;
-          ++stats_.stale;
-          continue;
-        }
-        bool ids_match = true;
-        for (std::size_t k = 0; k < n; ++k) ids_match = ids_match && entries[k].id == ids[k];
-        if (!ids_match) {
-          bad_shape = true;
-          ++stats_.stale;
-          continue;
-        }
-        st.fault = Fault::kNone;
-        return;
-      }
-      const double left = deadline - detail::monotonic_s();
-      if (left <= 0) break;
-      receive(left);
-    }
-    // An incomplete fast reply whose first k parts are valid: servo k broke the chain (it did not answer).
-    const std::size_t valid = fast_reply_valid_prefix(parser_.pending_data(), parser_.pending(), n, length);
-    if (valid > 0 && valid < n) {
-      st.id = ids[valid];
-      st.fault = Fault::kTimeout;
-      ++stats_.timeouts;
-      return;
-    }
-    const bool garbled = parser_.crc_errors() + parser_.false_headers() > crc0 || parser_.discarded_bytes() > disc0 ||
-                         parser_.pending() > 0;
-    st.fault = bad_shape ? Fault::kBadReply : garbled ? Fault::kCorrupt : Fault::kTimeout;
-    ++(garbled || bad_shape ? stats_.corrupt : stats_.timeouts);
-  }
-
-  /// One attempt of a (Fast) Bulk Read.
-  BusStatus collect(bool fast, const std::uint8_t* ids, const std::uint16_t* lengths, std::size_t n,
-                    std::uint8_t* out, std::uint8_t* errors) {
-    ++stats_.transactions;
-    BusStatus st;
-    st.instruction = tx_[kPrefixBytes];
-    st.id = kBroadcastId;
-    send();
-    std::size_t total = 0, bytes = 0;
-    std::array<std::size_t, 256> offset{};
-    for (std::size_t k = 0; k < n; ++k) {
-      offset[k] = total;
-      total += lengths[k];
-      bytes += fast ? lengths[k] + 4 : status_bytes(lengths[k]);
-    }
-    const double deadline = detail::monotonic_s() + port_.timeout_for(bytes + 10, options_.return_delay_s * static_cast<double>(n));
-    std::array<std::uint8_t, 256> got{};
-    std::size_t received = 0;
-    for (;;) {
-      while (received < n && parser_.next(rx_)) {
-        if (!rx_.is_status()) continue;
-        if (fast) {
-          std::array<FastReplyEntry, 256> entries{};
-          if (rx_.id != kBroadcastId || split_fast_reply(rx_, lengths, n, entries.data()) != static_cast<int>(n)) {
-            ++stats_.stale;
-            continue;
-          }
-          for (std::size_t k = 0; k < n; ++k) {
-            if (entries[k].id != ids[k]) return BusStatus{Fault::kBadReply, ids[k], 0, st.instruction, 0};
-            if (errors) errors[k] = entries[k].error;
-            if (error_code(entries[k].error) != ErrorCode::kNone) {
-              if (st.ok()) st = BusStatus{Fault::kServoError, ids[k], entries[k].error, st.instruction, 0};
-            } else if (out) {
-              std::copy(entries[k].data, entries[k].data + lengths[k], out + offset[k]);
-            }
-          }
-          return st;
-        }
-        for (std::size_t k = 0; k < n; ++k) {
-          if (got[k] || ids[k] != rx_.id) continue;
-          const std::uint8_t e = rx_.error();
-          if (error_code(e) == ErrorCode::kNone && rx_.data_size() != lengths[k]) break;
-          got[k] = 1;
-          ++received;
-          if (errors) errors[k] = e;
-          if (error_code(e) != ErrorCode::kNone) {
-            if (st.ok()) st = BusStatus{Fault::kServoError, ids[k], e, st.instruction, 0};
-          } else if (out) {
-            std::copy(rx_.data(), rx_.data() + lengths[k], out + offset[k]);
-          }
-          break;
-        }
-      }
-      if (received == n) return st;
-      const double left = deadline - detail::monotonic_s();
-      if (left <= 0) break;
-      receive(left);
-    }
-    if (!st.ok()) return st;
-    for (std::size_t k = 0; k < n; ++k)
-      if (!got[k]) {
-        st.id = ids[k];
-        break;
-      }
-    st.fault = parser_.pending() > 0 ? Fault::kCorrupt : Fault::kTimeout;
-    ++(st.fault == Fault::kCorrupt ? stats_.corrupt : stats_.timeouts);
-    return st;
+    detail::SyncReadReplies replies(address, length, ids, n, out, errors);
+    return waiter_.transact(tx_, replies);
   }
 
   SerialPort port_;                 ///< the serial line
   BusOptions options_;              ///< settings
-  Parser parser_;                   ///< receiver
-  std::vector<std::uint8_t> tx_;    ///< the packet being sent (reused)
-  Packet rx_;                       ///< the last packet received (reused)
   BusStats stats_;                  ///< counters
+  std::vector<std::uint8_t> tx_;    ///< the packet being sent (reused)
+  detail::ReplyWaiter waiter_{port_, options_, stats_};  ///< sends tx_, waits, retries (after the three above)
 };
 
 }  // namespace snakecpp::dynamixel
