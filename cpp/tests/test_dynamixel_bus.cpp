@@ -3,9 +3,11 @@
 // error that names the servo.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <thread>
+#include <vector>
 
 #include "snakecpp/dynamixel/driver.hpp"
 #include "snakecpp/dynamixel/emulator.hpp"
@@ -224,6 +226,52 @@ TEST(DxlBus, EachInjectedFaultIsRetried) {
   EXPECT_EQ(st.fault, Fault::kCorrupt);
   EXPECT_NE(st.message().find("servo 3: corrupt reply"), std::string::npos) << st.message();
   EXPECT_GE(bus.stats().retries, 6u);
+}
+
+// What every transaction shares (one wait-and-retry loop): the counters tell what each attempt met, and a
+// plain Sync Read asks again only the servo that did not answer while the others' data are kept.
+TEST(DxlBus, RetriesAskOnlyTheMissingServoAndEveryAttemptIsCounted) {
+  Emulator emu(emu_options({1, 2, 3}));
+  Bus bus;
+  bus.open(emu.port_path(), bus_options());
+  ASSERT_TRUE(bus.write(1, "Torque Enable", 1).ok());
+  BusStats before = bus.stats();
+  EXPECT_EQ(bus.write(1, "Operating Mode", xh430::kPositionMode).fault, Fault::kServoError);  // EEPROM locked
+  EXPECT_EQ(bus.stats().servo_errors, before.servo_errors + 1);
+  EXPECT_EQ(bus.stats().retries, before.retries);  // an answer is not asked again
+  before = bus.stats();
+  emu.inject(FaultKind::kDrop, 1);
+  EXPECT_EQ(bus.ping(3).attempts, 2);
+  EXPECT_EQ(bus.stats().transactions, before.transactions + 1);
+  EXPECT_EQ(bus.stats().retries, before.retries + 1);
+  EXPECT_EQ(bus.stats().timeouts, before.timeouts + 1);
+
+  emu.set_absent(2, true);
+  const std::uint8_t ids[] = {1, 2, 3};
+  std::uint8_t out[3 * 4];
+  std::fill(out, out + sizeof out, 0xEE);
+  std::uint8_t errors[3] = {0xAA, 0xAA, 0xAA};
+  before = bus.stats();
+  const BusStatus st = bus.sync_read(xh430::kPresentPosition, 4, ids, 3, out, errors);
+  EXPECT_EQ(st.fault, Fault::kTimeout);
+  EXPECT_EQ(st.id, 2) << st.message();
+  EXPECT_EQ(st.attempts, 3);
+  std::vector<std::uint8_t> only2;
+  const std::uint8_t id2 = 2;
+  encode_sync_read(only2, xh430::kPresentPosition, 4, &id2, 1);
+  EXPECT_EQ(bus.last_sent(), only2);  // the retries asked servo 2 alone
+  EXPECT_EQ(get_value(out, 4, true), emu.state(1).present_position);
+  EXPECT_EQ(get_value(out + 8, 4, true), emu.state(3).present_position);
+  EXPECT_EQ(std::vector<std::uint8_t>(out + 4, out + 8), std::vector<std::uint8_t>(4, 0xEE));  // no data, none written
+  EXPECT_EQ(errors[0], 0);
+  EXPECT_EQ(errors[1], 0xAA);
+  EXPECT_EQ(errors[2], 0);
+  const BusStats& after = bus.stats();
+  EXPECT_EQ(after.transactions, before.transactions + 1);
+  EXPECT_EQ(after.retries, before.retries + 2);
+  EXPECT_EQ(after.timeouts, before.timeouts + 3);
+  EXPECT_EQ(after.corrupt, before.corrupt);
+  EXPECT_EQ(after.servo_errors, before.servo_errors);
 }
 
 TEST(DxlBus, ProbabilisticFaultsEndInSuccessOrClearError) {
