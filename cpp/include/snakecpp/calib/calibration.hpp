@@ -53,26 +53,17 @@
 
 #include "snakecpp/angles.hpp"
 #include "snakecpp/calib/calib_config.hpp"
+#include "snakecpp/calib/error.hpp"
 #include "snakecpp/calib/joint_log.hpp"
+#include "snakecpp/calib/manifold.hpp"
 #include "snakecpp/calib/motive_csv.hpp"
+#include "snakecpp/calib/parameters.hpp"
 #include "snakecpp/calib/planar_pose.hpp"
+#include "snakecpp/calib/sample.hpp"
 #include "snakecpp/planar_model.hpp"
 #include "snakecpp/types.hpp"
 
 namespace snakecpp::calib {
-
-/// The calibration cannot run (too few frames, no overlap, rank deficiency); the message says why.
-struct CalibrationError : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
-};
-
-/// The unknowns, in the units of the config.
-struct Parameters {
-  double link_length = 0.0685;   ///< l [m]
-  std::vector<double> yaw_offsets;  ///< n values [rad]; true angle = reading + offset
-  Vector3<double> head_body = Vector3<double>::Zero();  ///< head body pose in the head link frame (tip origin)
-  Vector3<double> tail_body = Vector3<double>::Zero();  ///< tail body pose in the tail wheel frame (axle origin)
-};
 
 /// The predicted pose of the tail body in the head body's frame (yaw wrapped), through the core's kinematics.
 template <typename T>
@@ -82,16 +73,6 @@ Vector3<T> predict_relative(const PlanarModel<T>& model, const VectorN<T>& phi, 
   const Vector3<T> tail_wheel = model.point_pose(zero, phi, model.n() - 1);  // in the head link frame
   return relative(head_body, compose(tail_wheel, tail_body));
 }
-
-/// One aligned sample: the joint readings and the measured relative pose at one instant.
-struct Sample {
-  double t = 0;                          ///< time [s]
-  VectorN<double> reading;               ///< n yaw readings [rad]
-  Vector3<double> measured;              ///< tail body in the head body frame (x, y [m], yaw [rad])
-  double mocap_variance_scale = 1;       ///< factor on the mocap variances (interpolation: (1-a)^2 + a^2)
-  double joint_variance_scale = 1;       ///< factor on the encoder variances
-  Eigen::Matrix3d sqrt_information = Eigen::Matrix3d::Identity();  ///< whitening W with W^T W = Sigma^-1
-};
 
 /// The samples of a take and how many candidates were dropped, and why.
 struct Alignment {
@@ -110,13 +91,6 @@ struct Alignment {
 };
 
 namespace detail {
-
-inline std::string fmt(double v, int prec = 6) {
-  std::ostringstream s;
-  s.precision(prec);
-  s << v;
-  return s.str();
-}
 
 /// Index k with t[k] <= x <= t[k+1] (t increasing, size >= 2), or -1 if x is outside [t.front(), t.back()].
 inline int bracket(const std::vector<double>& t, double x) {
@@ -298,27 +272,6 @@ struct RelativePoseResidual {
   }
 };
 
-/// SO(2) as a unit complex number (cos, sin) with a 1-D tangent: x ⊞ delta = x * exp(i delta).
-struct SO2Plus {
-  /// Plus of the manifold.
-  template <typename T>
-  bool Plus(const T* x, const T* delta, T* out) const {
-    using std::cos;
-    using std::sin;
-    const T c = cos(delta[0]), s = sin(delta[0]);
-    out[0] = x[0] * c - x[1] * s;
-    out[1] = x[1] * c + x[0] * s;
-    return true;
-  }
-  /// Minus of the manifold: the angle from x to y.
-  template <typename T>
-  bool Minus(const T* y, const T* x, T* delta) const {
-    using std::atan2;
-    delta[0] = atan2(y[1] * x[0] - y[0] * x[1], y[0] * x[0] + y[1] * x[1]);
-    return true;
-  }
-};
-
 /// Directions of parameter space that the data cannot separate.
 struct Identifiability {
   std::vector<std::string> names;              ///< parameter names, in column order
@@ -358,34 +311,6 @@ struct CalibrationResult {
   std::string solver_report;                   ///< Ceres' brief report of the last pass
   std::vector<std::string> warnings;           ///< e.g. a parameter stopped at its bound (a wrong gauge value?)
 };
-
-/// Names of the n + 7 scalar parameters: link_length, yaw_offsets[i], head_body[0..2], tail_body[0..2].
-inline std::vector<std::string> parameter_names(int n) {
-  std::vector<std::string> v{"link_length"};
-  for (int i = 0; i < n; ++i) v.push_back("yaw_offsets[" + std::to_string(i) + "]");
-  for (int i = 0; i < 3; ++i) v.push_back("head_body[" + std::to_string(i) + "]");
-  for (int i = 0; i < 3; ++i) v.push_back("tail_body[" + std::to_string(i) + "]");
-  return v;
-}
-
-/// The held parameters (names as in parameter_names) for a config: the gauge plus `hold`.
-inline std::vector<std::string> held_parameters(const CalibrationConfig& cfg, int n) {
-  std::vector<std::string> all = parameter_names(n), held;
-  auto is_held = [&](const std::string& name) {
-    if (name == "head_body[2]" && cfg.head_gauge == "head_body_yaw") return true;
-    if (name == "yaw_offsets[0]" && cfg.head_gauge == "first_offset") return true;
-    if (name == "tail_body[2]" && cfg.tail_gauge == "tail_body_yaw") return true;
-    if (name == "yaw_offsets[" + std::to_string(n - 1) + "]" && cfg.tail_gauge == "last_offset") return true;
-    for (const auto& h : cfg.hold) {
-      if (h == name) return true;
-      if (name.rfind(h + "[", 0) == 0) return true;  // a whole block
-    }
-    return false;
-  };
-  for (const auto& name : all)
-    if (is_held(name)) held.push_back(name);
-  return held;
-}
 
 namespace detail {
 
