@@ -4,6 +4,8 @@
     snakecpp plot DIR
     snakecpp compare DIR_A DIR_B ... --out compare.png
     snakecpp candidates --n 9 --wheel 8 --n-g 4 --n-l 4 --n-c 2
+    snakecpp campaign run|rerun|report|compare ...   (snakecpp.campaign)
+    snakecpp tune SPEC.toml --trials N --out DIR
 """
 from __future__ import annotations
 
@@ -63,6 +65,9 @@ def build_parser() -> argparse.ArgumentParser:
         calibrate = None
     if calibrate is not None and hasattr(calibrate, "add_parser"):
         calibrate.add_parser(sub)
+    from . import campaign  # `campaign` and `tune` (docs/campaigns.md); imports nothing heavy
+
+    campaign.add_parser(sub)
     return p
 
 
@@ -103,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
             wheel = args.n - 1 if args.wheel == -1 else args.wheel
             modes = candidate_modes(args.n, wheel, args.n_g, args.n_l, args.n_c)
             print(len(modes))
-        elif args.command == "calibrate":
+        elif args.command in ("calibrate", "campaign", "tune"):
             return args.func(args)
     except (ValueError, FileNotFoundError) as e:
         print(f"snakecpp {args.command}: error: {e}", file=sys.stderr)

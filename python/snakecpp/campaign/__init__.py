@@ -1,0 +1,122 @@
+"""Campaigns: Monte Carlo runs and parameter sweeps of ``snakecpp simulate``, locally or on Ray (docs/campaigns.md).
+
+    snakecpp campaign run SPEC.toml --out DIR [--workers N] [--ray ADDRESS|auto] [--resume] [--keep-logs]
+    snakecpp campaign rerun DIR RUN_ID --out D
+    snakecpp campaign report DIR
+    snakecpp campaign compare DIR_A DIR_B
+    snakecpp tune SPEC.toml --trials N --out DIR
+
+Modules by role: :mod:`.spec` (parsing and checks, the perturbation table), :mod:`.plan` (run ids, draws, each run's
+config), :mod:`.execute` (one run; the local pool and Ray), :mod:`.store` (runs.jsonl, campaign.json, the lock),
+:mod:`.criteria`, :mod:`.stats`, :mod:`.report`, :mod:`.compare`, :mod:`.tune`, :mod:`.runner` (the commands).
+Nothing heavy (Ray, Optuna, tqdm, SciPy, Matplotlib) is imported until a command needs it.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from .spec import PERTURBATIONS, SpecError, load_spec, parse_spec  # noqa: F401
+
+__all__ = ["add_parser", "PERTURBATIONS", "SpecError", "load_spec", "parse_spec"]
+
+
+def _workers(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{v}: need >= 1")
+    return v
+
+
+def _execution_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--workers", type=_workers, default=None, help="local processes (default: all cores)")
+    p.add_argument("--ray", metavar="ADDRESS", default=None,
+                   help="run on an existing Ray cluster: host:port of its head, or auto")
+    p.add_argument("--keep-logs", action="store_true", help="keep each run's log.csv in DIR/runs/RUN_ID/")
+
+
+def _run(args: argparse.Namespace) -> int:
+    from . import runner
+
+    return runner.run(args.spec, args.out, workers=args.workers, ray=args.ray, resume=args.resume,
+                      keep_logs=args.keep_logs)
+
+
+def _rerun(args: argparse.Namespace) -> int:
+    from . import runner
+
+    return runner.rerun(args.dir, args.run_id, args.out)
+
+
+def _report(args: argparse.Namespace) -> int:
+    from .report import write_report
+
+    print(write_report(args.dir))
+    return 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from .compare import compare
+
+    table, moved = compare(args.dir_a, args.dir_b, metrics=args.metric, alpha=args.alpha, pooled=args.pooled)
+    print(table)
+    return 1 if moved else 0
+
+
+def _tune(args: argparse.Namespace) -> int:
+    from .tune import tune
+
+    return tune(args.spec, args.out, trials=args.trials, workers=args.workers, ray=args.ray,
+                keep_logs=args.keep_logs)
+
+
+def _dispatch(args: argparse.Namespace) -> int:
+    try:
+        return args.campaign_func(args)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+def add_parser(subparsers: Any) -> None:
+    """Adds ``campaign`` (run, rerun, report, compare) and ``tune``; dispatch with ``args.func(args)``."""
+    c = subparsers.add_parser("campaign", help="Monte Carlo runs and sweeps with statistics (docs/campaigns.md)",
+                              description="Monte Carlo runs and parameter sweeps of `snakecpp simulate`, locally or "
+                                          "on a Ray cluster, with statistics.")
+    csub = c.add_subparsers(dest="campaign_command", required=True)
+    p = csub.add_parser("run", help="run a campaign spec; exit 0 all runs ok, 1 some failed, 2 error, 130 stopped")
+    p.add_argument("spec", help="campaign spec (TOML)")
+    p.add_argument("--out", required=True, help="campaign folder (runs.jsonl, report.md)")
+    _execution_args(p)
+    p.add_argument("--resume", action="store_true", help="finish the campaign in --out (same spec): run what is "
+                   "missing from runs.jsonl")
+    p.set_defaults(func=_dispatch, campaign_func=_run)
+    p = csub.add_parser("rerun", help="run one run of a campaign again from its seed, with its log")
+    p.add_argument("dir")
+    p.add_argument("run_id")
+    p.add_argument("--out", required=True, help="folder for the run's config.toml, log.csv, summary.json")
+    p.set_defaults(func=_dispatch, campaign_func=_rerun)
+    p = csub.add_parser("report", help="rewrite DIR/report.md and DIR/figures/")
+    p.add_argument("dir")
+    p.set_defaults(func=_dispatch, campaign_func=_report)
+    p = csub.add_parser("compare", help="did a metric move between two campaigns? exit 1 when one did")
+    p.add_argument("dir_a")
+    p.add_argument("dir_b")
+    p.add_argument("--metric", action="append", help="metric to compare (repeatable; default: the criteria's and "
+                   "the max error)")
+    p.add_argument("--alpha", type=float, default=0.05, help="significance level (default 0.05)")
+    p.add_argument("--pooled", action="store_true", help="compare all runs of A against all of B, ignoring groups")
+    p.set_defaults(func=_dispatch, campaign_func=_compare)
+
+    t = subparsers.add_parser("tune", help="Optuna search over [search] ranges with a campaign objective",
+                              description="An Optuna study over the spec's [search] ranges; each trial runs "
+                                          "[tune] seeds_per_trial seeds. Run it again to continue.")
+    t.add_argument("spec")
+    t.add_argument("--trials", type=_workers, default=None, help="trial budget (default: [tune] trials)")
+    t.add_argument("--out", required=True, help="folder (study.db, runs.jsonl, best.toml, trials.md)")
+    _execution_args(t)
+    t.set_defaults(func=_dispatch, campaign_func=_tune)

@@ -1,0 +1,230 @@
+"""Running tasks: one function for one run (:func:`run_task`), and two ways to run many of them, a local process
+pool and Ray, which both call that same function, so that both give the same records for the same seeds.
+"""
+from __future__ import annotations
+
+import functools
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import traceback
+from pathlib import Path
+from typing import Any, Iterable, Iterator
+
+#: Files of a run's directory that ``--keep-logs`` brings back to DIR/runs/RUN_ID/.
+KEPT_FILES = ("config.toml", "log.csv", "summary.json")
+
+
+@functools.lru_cache(maxsize=1)
+def versions() -> dict[str, Any]:
+    """snakecpp's version and commit (None outside a git checkout), mujoco's version (None: not installed)."""
+    import snakecpp
+
+    here = Path(snakecpp.__file__).resolve().parent
+    commit = None
+    try:
+        out = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True,
+                             timeout=10)
+        if out.returncode == 0:
+            commit = out.stdout.strip()
+            dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
+                                   capture_output=True, text=True, timeout=10)
+            if dirty.returncode == 0 and dirty.stdout.strip():
+                commit += "-dirty"  # numbers from uncommitted code cannot be reproduced from the commit alone
+    except (OSError, subprocess.SubprocessError):
+        pass
+    try:
+        from importlib.metadata import version
+
+        mujoco = version("mujoco")
+    except Exception:  # not installed: a kinematic-only setup
+        mujoco = None
+    return {"snakecpp": snakecpp.__version__, "commit": commit, "mujoco": mujoco,
+            "python": ".".join(map(str, sys.version_info[:3]))}
+
+
+def run_task(task: dict[str, Any]) -> dict[str, Any]:
+    """Runs one task (a :class:`.plan.Task` as a dict) in a private temporary folder and returns its record.
+
+    Never raises for a failing run: the error and its traceback go into the record (status "failed"). With
+    ``keep_logs`` the record carries the run's files (``files``: name -> bytes), which the driver writes to
+    DIR/runs/RUN_ID/; so a Ray worker on another machine needs no shared folder with the driver.
+    """
+    from ..experiment import simulate
+
+    record: dict[str, Any] = {k: task[k] for k in ("run_id", "config", "seed", "perturb", "grid", "engine")}
+    record.update(task.get("extra") or {})
+    record["host"] = socket.gethostname()
+    tmp = Path(tempfile.mkdtemp(prefix=f"snakecpp-{task['run_id']}-"))
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    try:
+        config = tmp / "config.toml"
+        config.write_text(task["config_toml"])
+        metrics = simulate(config, tmp, engine=task["engine"], progress=False)
+        record.update(status="ok", metrics=metrics)
+    except BaseException as e:  # a run that raises is data; KeyboardInterrupt too is recorded, then re-raised
+        record.update(status="failed", error=f"{type(e).__name__}: {e}", traceback=traceback.format_exc(),
+                      metrics=None)
+        if isinstance(e, KeyboardInterrupt):
+            raise
+    finally:
+        record["wall_s"] = time.perf_counter() - wall0
+        record["cpu_s"] = time.process_time() - cpu0
+        if task.get("keep_logs"):
+            record["files"] = {n: (tmp / n).read_bytes() for n in KEPT_FILES if (tmp / n).is_file()}
+        shutil.rmtree(tmp, ignore_errors=True)
+    record["versions"] = versions()
+    return record
+
+
+def _failed(task: dict[str, Any], error: str, tb: str = "") -> dict[str, Any]:
+    """The record of a run whose worker died or was lost (no record came back from it)."""
+    rec = {k: task[k] for k in ("run_id", "config", "seed", "perturb", "grid", "engine")}
+    rec.update(task.get("extra") or {})
+    rec.update(status="failed", error=error, traceback=tb, metrics=None, wall_s=None, cpu_s=None,
+               host=socket.gethostname(), versions=versions())
+    return rec
+
+
+# --- the local pool ------------------------------------------------------------------------------------------------
+
+def _child(task: dict[str, Any], conn) -> None:
+    import signal
+
+    # Ctrl-C is the driver's to handle (it stops the children); a run interrupted here must not be recorded as a
+    # failure that --resume would then skip.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        # Die with the driver: a SIGKILLed campaign must not leave runs behind that nobody records.
+        import ctypes
+
+        try:
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        except OSError:
+            pass
+        if os.getppid() == 1:
+            os._exit(1)
+    try:
+        conn.send(run_task(task))
+    except BaseException:  # e.g. an unpicklable metric: report it rather than die silently
+        conn.send(_failed(task, "record could not be sent", traceback.format_exc()))
+    finally:
+        conn.close()
+
+
+class LocalPool:
+    """Up to ``workers`` runs at a time, each in a fresh process.
+
+    One process per run costs a fork (milliseconds against runs of seconds) and buys two things a reused worker
+    pool lacks: a run that crashes its process (a segfault in C++ or MuJoCo) is recorded as that run's failure while
+    the others go on, and no state leaks from one run into the next.
+    """
+
+    def __init__(self, workers: int | None = None):
+        import multiprocessing as mp
+
+        self.workers = max(1, workers or os.cpu_count() or 1)
+        method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
+        self.ctx = mp.get_context(method)
+        self.running: dict[Any, tuple[Any, Any, dict]] = {}
+
+    @property
+    def slots(self) -> int:
+        return self.workers
+
+    def run(self, tasks: Iterable[dict[str, Any]]) -> Iterator[dict[str, Any]]:
+        from multiprocessing.connection import wait
+
+        pending = list(tasks)[::-1]
+        try:
+            while pending or self.running:
+                while pending and len(self.running) < self.workers:
+                    task = pending.pop()
+                    recv, send = self.ctx.Pipe(duplex=False)
+                    proc = self.ctx.Process(target=_child, args=(task, send), daemon=True)
+                    proc.start()
+                    send.close()
+                    self.running[recv] = (proc, recv, task)
+                for conn in wait(list(self.running)):
+                    proc, recv, task = self.running.pop(conn)
+                    try:
+                        record = recv.recv()
+                    except (EOFError, OSError):
+                        proc.join()
+                        code = proc.exitcode
+                        why = f"signal {-code}" if code is not None and code < 0 else f"exit code {code}"
+                        record = _failed(task, f"WorkerDied: the run's process ended with {why} and no record")
+                    proc.join()
+                    recv.close()
+                    yield record
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        for proc, recv, _ in self.running.values():
+            proc.kill()
+            proc.join()
+            recv.close()
+        self.running.clear()
+
+
+# --- Ray -----------------------------------------------------------------------------------------------------------
+
+class RayPool:
+    """The same :func:`run_task` as Ray tasks on an existing cluster (``address``: "auto" or "host:port").
+
+    At most twice the cluster's CPUs are in flight, so that a stopped driver has little work out on the cluster and
+    a campaign of thousands of runs does not flood the scheduler.
+    """
+
+    def __init__(self, address: str):
+        try:
+            import ray
+        except ImportError:
+            raise ValueError("--ray needs the ray package: pip install 'snakecpp[campaign]' (or pip install ray)") \
+                from None
+        self.ray = ray
+        if not ray.is_initialized():
+            ray.init(address=address, log_to_driver=False, logging_level="WARNING")
+        self.remote = ray.remote(num_cpus=1, max_retries=0)(run_task)
+        cpus = int(ray.cluster_resources().get("CPU", 1))
+        self.slots_ = max(1, cpus)
+        self.in_flight = 2 * self.slots_
+
+    @property
+    def slots(self) -> int:
+        return self.slots_
+
+    def run(self, tasks: Iterable[dict[str, Any]]) -> Iterator[dict[str, Any]]:
+        ray = self.ray
+        pending = list(tasks)[::-1]
+        refs: dict[Any, dict] = {}
+        try:
+            while pending or refs:
+                while pending and len(refs) < self.in_flight:
+                    task = pending.pop()
+                    refs[self.remote.remote(task)] = task
+                done, _ = ray.wait(list(refs), num_returns=1)
+                for ref in done:
+                    task = refs.pop(ref)
+                    try:
+                        record = ray.get(ref)
+                    except Exception as e:  # the worker died (e.g. a segfault) or the node was lost
+                        record = _failed(task, f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}",
+                                         traceback.format_exc())
+                    yield record
+        finally:
+            for ref in refs:
+                ray.cancel(ref, force=True)
+
+    def close(self) -> None:
+        pass
+
+
+def make_pool(workers: int | None = None, ray_address: str | None = None):
+    """The pool a campaign runs on: Ray when an address is given, else local processes."""
+    return RayPool(ray_address) if ray_address else LocalPool(workers)
