@@ -79,9 +79,16 @@ def tune(spec_path: str | Path, out: str | Path, trials: int | None = None, work
         _prepare(out, spec, spec_path, resume=True, kind="tune")
         runs = out / store.RUNS
         store.repair(runs)
-        study = optuna.create_study(study_name=STUDY_NAME, storage=f"sqlite:///{out / STUDY}", load_if_exists=True,
+        storage = f"sqlite:///{out / STUDY}"
+        # The sampler's seed moves on with the trials already in the study: a resumed study seeded as at its start
+        # would ask its first (random start-up) points again.
+        try:
+            before = len(optuna.load_study(study_name=STUDY_NAME, storage=storage).trials)
+        except KeyError:
+            before = 0
+        study = optuna.create_study(study_name=STUDY_NAME, storage=storage, load_if_exists=True,
                                     direction=t["direction"],
-                                    sampler=optuna.samplers.TPESampler(seed=t["sampler_seed"]))
+                                    sampler=optuna.samplers.TPESampler(seed=t["sampler_seed"] + before))
         # Trials left RUNNING by a killed driver: close them and ask their points again; their finished runs are in
         # runs.jsonl under the same run ids and are not run twice.
         for old in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
