@@ -17,7 +17,7 @@ import pytest
 import snakecpp
 from snakecpp.campaign import SpecError, parse_spec
 from snakecpp.campaign import stats, store
-from snakecpp.campaign.plan import draw_perturbations, plan
+from snakecpp.campaign.plan import draw_perturbations, materialize, plan
 from snakecpp.campaign.spec import PERTURBATIONS
 
 from campaign_util import cli, env, records, stable, write_spec
@@ -103,6 +103,7 @@ def test_the_run_config_applies_grid_seed_and_initial_phi_draw(tmp_path):
     spec = parse_spec(spec_text('seeds = [7]\nduration = 3.0\n[grid]\n"control.kv" = [1.5]\n'
                                 "[perturb]\ninitial_phi_noise = 0.05\n"), tmp_path)
     (task,) = plan(spec)
+    materialize(task.files, tmp_path)
     path = tmp_path / "run.toml"
     path.write_text(task.config_toml)
     cfg = snakecpp.load_config(str(path))
@@ -218,6 +219,21 @@ def test_resume_against_an_edited_spec_names_the_change(tmp_path):
     assert r.returncode == 2
     assert "perturb.initial_phi_noise: 0.02 -> 0.03" in r.stderr
     assert len(records(out)) == 2
+
+
+def test_runs_use_the_config_as_it_was_when_the_campaign_started(tmp_path):
+    base = tmp_path / "base.toml"
+    base.write_text(Path(TRACKING).read_text())
+    spec = write_spec(tmp_path / "s.toml", configs=["base.toml"], seeds=[3], duration=6.0,
+                      body="[perturb]\ninitial_phi_noise = 0.02\n")
+    out = tmp_path / "out"
+    assert cli("campaign", "run", str(spec), "--out", str(out), "--workers", "1").returncode == 0
+    (rec,) = records(out)
+    base.write_text(base.read_text().replace("kv = 2.0", "kv = 1.0"))  # edited after the campaign
+    r = cli("campaign", "run", str(spec), "--out", str(out), "--resume")
+    assert r.returncode == 2 and f"{base}: the config file changed" in r.stderr
+    r = cli("campaign", "rerun", str(out), rec["run_id"], "--out", str(tmp_path / "again"))
+    assert r.returncode == 0 and "identical" in r.stderr  # from the snapshot, not the edited file
 
 
 def test_rerun_reproduces_a_run_with_its_log(tmp_path):

@@ -15,8 +15,6 @@ import traceback
 from pathlib import Path
 from typing import Any, Iterable, Iterator
 
-#: Files of a run's directory that ``--keep-logs`` brings back to DIR/runs/RUN_ID/.
-KEPT_FILES = ("config.toml", "log.csv", "summary.json")
 
 
 @functools.lru_cache(maxsize=1)
@@ -55,6 +53,7 @@ def run_task(task: dict[str, Any]) -> dict[str, Any]:
     DIR/runs/RUN_ID/; so a Ray worker on another machine needs no shared folder with the driver.
     """
     from ..experiment import simulate
+    from .plan import materialize
 
     record: dict[str, Any] = {k: task[k] for k in ("run_id", "config", "seed", "perturb", "grid", "engine")}
     record.update(task.get("extra") or {})
@@ -62,6 +61,7 @@ def run_task(task: dict[str, Any]) -> dict[str, Any]:
     tmp = Path(tempfile.mkdtemp(prefix=f"snakecpp-{task['run_id']}-"))
     wall0, cpu0 = time.perf_counter(), time.process_time()
     try:
+        materialize(task.get("files") or {}, tmp)
         config = tmp / "config.toml"
         config.write_text(task["config_toml"])
         metrics = simulate(config, tmp, engine=task["engine"], progress=False)
@@ -75,7 +75,8 @@ def run_task(task: dict[str, Any]) -> dict[str, Any]:
         record["wall_s"] = time.perf_counter() - wall0
         record["cpu_s"] = time.process_time() - cpu0
         if task.get("keep_logs"):
-            record["files"] = {n: (tmp / n).read_bytes() for n in KEPT_FILES if (tmp / n).is_file()}
+            # Everything: config.toml with its base/ snapshot (so it runs again as it is), log.csv, summary.json.
+            record["files"] = {p.relative_to(tmp).as_posix(): p.read_bytes() for p in tmp.rglob("*") if p.is_file()}
         shutil.rmtree(tmp, ignore_errors=True)
     record["versions"] = versions()
     return record

@@ -31,7 +31,8 @@ class Task:
     grid: dict[str, Any]
     perturb: dict[str, Any]
     engine: str
-    config_toml: str            # the run's own config: include of the base plus the tables set here
+    config_toml: str            # the run's own config: include of the base's snapshot plus the tables set here
+    files: dict[str, str] = field(default_factory=dict)  # the snapshot: relative path -> text (materialize)
     keep_logs: bool = False
     extra: dict[str, Any] = field(default_factory=dict)  # e.g. the tune trial number
 
@@ -57,6 +58,24 @@ def _toml_value(v: Any) -> str:
     if isinstance(v, dict):
         return "{" + ", ".join(f"{json.dumps(k)} = {_toml_value(x)}" for k, x in v.items()) + "}"
     raise SpecError(f"cannot write {v!r} ({type(v).__name__}) into a config")
+
+
+#: The folder, beside a run's config.toml, that holds the snapshot of its base config and includes.
+SNAPSHOT = "base"
+
+
+def snapshot_path(path: str) -> str:
+    """Where a config file of the snapshot goes, relative to the run's folder: its absolute path under base/, so
+    that relative includes between snapshot files resolve as they did between the originals."""
+    return f"{SNAPSHOT}/{Path(path).as_posix().lstrip('/')}"
+
+
+def materialize(files: dict[str, str], folder: Path) -> None:
+    """Writes a task's snapshot files into a run folder."""
+    for rel, text in files.items():
+        p = folder / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text)
 
 
 def config_text(base: str, tables: dict[tuple[str, ...], dict[str, Any]]) -> str:
@@ -114,7 +133,7 @@ def draw_perturbations(perturb: dict[str, Any], seed: int, initial_phi: list[flo
     return out
 
 
-def _resolved(config: str, point: dict[str, Any], engine_hint: str | None) -> tuple[Any, str]:
+def _resolved(config: str, point: dict[str, Any], engine_hint: str | None, files: dict[str, str]) -> tuple[Any, str]:
     """The base config with the grid point applied, loaded by the core (so a bad grid value is refused before any
     run, naming the key) and the engine the run uses."""
     from .. import _core
@@ -124,7 +143,8 @@ def _resolved(config: str, point: dict[str, Any], engine_hint: str | None) -> tu
         _set(tables, tuple(key.split(".")), value)
     with tempfile.TemporaryDirectory(prefix="snakecpp-plan-") as tmp:
         path = Path(tmp) / "config.toml"
-        path.write_text(config_text(config, tables))
+        materialize(files, Path(tmp))
+        path.write_text(config_text(snapshot_path(config), tables))
         try:
             cfg = _core.load_config(str(path))
         except ValueError as e:
@@ -146,9 +166,10 @@ def plan(spec: dict[str, Any], keep_logs: bool = False, points: list[dict[str, A
     points = grid_points(spec["grid"]) if points is None else points
     seeds = spec["seeds"] if seeds is None else seeds
     tasks = []
+    files = {snapshot_path(p): text for p, text in spec["config_files"].items()}
     for config, as_written in zip(spec["configs"], spec["configs_as_written"]):
         for point in points:
-            cfg, engine = _resolved(config, point, spec["engine"])
+            cfg, engine = _resolved(config, point, spec["engine"], files)
             for seed in seeds:
                 tables: dict = {}
                 for key, value in point.items():
@@ -166,7 +187,8 @@ def plan(spec: dict[str, Any], keep_logs: bool = False, points: list[dict[str, A
                     _set(tables, DURATION_KEY, spec["duration"])
                 tasks.append(Task(run_id=make_run_id(as_written, point, seed), config=config,
                                   config_as_written=as_written, seed=seed, grid=dict(point), perturb=drawn,
-                                  engine=engine, config_toml=config_text(config, tables), keep_logs=keep_logs))
+                                  engine=engine, config_toml=config_text(snapshot_path(config), tables),
+                                  files=files, keep_logs=keep_logs))
     ids = [t.run_id for t in tasks]
     if len(set(ids)) != len(ids):  # two configs with the same stem and tag cannot happen, but never run twice
         dup = next(i for i in ids if ids.count(i) > 1)

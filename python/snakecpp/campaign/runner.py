@@ -64,6 +64,7 @@ def _write_files(out: Path, record: dict[str, Any]) -> None:
         d = out / "runs" / record["run_id"]
         d.mkdir(parents=True, exist_ok=True)
         for name, data in files.items():
+            (d / name).parent.mkdir(parents=True, exist_ok=True)
             (d / name).write_bytes(data)
 
 
@@ -186,6 +187,7 @@ def rerun(out: str | Path, run_id: str, dest: str | Path) -> int:
     record = run_task(task.to_dict())
     dest.mkdir(parents=True, exist_ok=True)
     for name, data in record.pop("files", {}).items():
+        (dest / name).parent.mkdir(parents=True, exist_ok=True)
         (dest / name).write_bytes(data)
     if record["status"] != "ok":
         print(f"{run_id}: failed: {record['error']}\n{record['traceback']}", file=sys.stderr)

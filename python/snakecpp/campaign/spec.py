@@ -60,6 +60,31 @@ class SpecError(ValueError):
     """A spec that is refused; the message names the key and the allowed values."""
 
 
+def config_files(path: Path, seen: dict[str, str] | None = None) -> dict[str, str]:
+    """The text of a config and of every file it includes (recursively), by absolute path.
+
+    Campaigns run from this snapshot, not from the files: a base config edited during a campaign (or before a
+    resume or rerun) cannot change its runs silently, and Ray workers on other machines need no shared folder.
+    """
+    seen = {} if seen is None else seen
+    key = str(path)
+    if key in seen:
+        return seen
+    text = path.read_text()
+    seen[key] = text
+    try:
+        includes = tomllib.loads(text).get("include", [])
+    except tomllib.TOMLDecodeError as e:
+        raise SpecError(f"{path}: not valid TOML: {e}") from None
+    for inc in includes if isinstance(includes, list) else [includes]:
+        if not isinstance(inc, str):
+            continue  # the core's parser names a bad include when the run loads it
+        p = Path(inc) if Path(inc).is_absolute() else path.parent / inc
+        if p.resolve().is_file():
+            config_files(p.resolve(), seen)
+    return seen
+
+
 def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
@@ -258,7 +283,11 @@ def parse_spec(text: str, base_dir: Path, mode: str = "campaign") -> dict[str, A
 
     criteria = _check_criteria(doc.get("criteria", {}))
 
-    spec: dict[str, Any] = {"configs": resolved, "configs_as_written": list(configs), "engine": engine,
+    files: dict[str, str] = {}
+    for c in resolved:
+        config_files(Path(c), files)
+    spec: dict[str, Any] = {"configs": resolved, "configs_as_written": list(configs), "config_files": files,
+                            "engine": engine,
                             "duration": float(duration) if duration is not None else None, "perturb": perturb,
                             "grid": grid, "criteria": criteria}
     if mode == "campaign":
@@ -299,17 +328,24 @@ def load_spec(path: str | Path, mode: str = "campaign") -> dict[str, Any]:
     return parse_spec(path.read_text(), path.resolve().parent, mode)
 
 
+def _short(v: Any) -> str:
+    text = repr(v)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
 def spec_changes(old: dict[str, Any], new: dict[str, Any], prefix: str = "") -> list[str]:
     """What differs between two normalised specs, one line per key (for the ``--resume`` refusal)."""
     out = []
     for key in sorted(set(old) | set(new), key=str):
         name = f"{prefix}{key}"
-        if key not in old:
-            out.append(f"{name}: added ({new[key]!r})")
+        if prefix == "config_files." and key in old and key in new and old[key] != new[key]:
+            out.append(f"{key}: the config file changed since the campaign started")
+        elif key not in old:
+            out.append(f"{name}: added ({_short(new[key])})")
         elif key not in new:
-            out.append(f"{name}: removed (was {old[key]!r})")
+            out.append(f"{name}: removed (was {_short(old[key])})")
         elif isinstance(old[key], dict) and isinstance(new[key], dict):
             out.extend(spec_changes(old[key], new[key], f"{name}."))
         elif old[key] != new[key]:
-            out.append(f"{name}: {old[key]!r} -> {new[key]!r}")
+            out.append(f"{name}: {_short(old[key])} -> {_short(new[key])}")
     return out
