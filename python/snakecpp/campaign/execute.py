@@ -117,6 +117,18 @@ def _child(task: dict[str, Any], conn) -> None:
         conn.close()
 
 
+def _preload(engines: set[str]) -> None:
+    """Imports the engines' modules in the driver, so that every forked run inherits them instead of importing
+    them again (MuJoCo's import alone is a large part of a short run)."""
+    from .. import experiment  # noqa: F401
+
+    if "mujoco" in engines:
+        try:
+            from ..mujoco import runner  # noqa: F401
+        except ImportError:
+            pass  # the run itself reports the missing engine, as a failed run
+
+
 class LocalPool:
     """Up to ``workers`` runs at a time, each in a fresh process.
 
@@ -141,6 +153,7 @@ class LocalPool:
         from multiprocessing.connection import wait
 
         pending = list(tasks)[::-1]
+        _preload({t["engine"] for t in pending})
         try:
             while pending or self.running:
                 while pending and len(self.running) < self.workers:
