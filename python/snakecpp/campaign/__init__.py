@@ -43,7 +43,7 @@ def _run(args: argparse.Namespace) -> int:
     from . import runner
 
     return runner.run(args.spec, args.out, workers=args.workers, ray=args.ray, resume=args.resume,
-                      keep_logs=args.keep_logs)
+                      keep_logs=args.keep_logs, dry_run=args.dry_run)
 
 
 def _rerun(args: argparse.Namespace) -> int:
@@ -94,6 +94,8 @@ def add_parser(subparsers: Any) -> None:
     _execution_args(p)
     p.add_argument("--resume", action="store_true", help="finish the campaign in --out (same spec): run what is "
                    "missing from runs.jsonl")
+    p.add_argument("--dry-run", action="store_true", help="check the spec and every grid point, print the number "
+                   "of runs, run nothing")
     p.set_defaults(func=_dispatch, campaign_func=_run)
     p = csub.add_parser("rerun", help="run one run of a campaign again from its seed, with its log")
     p.add_argument("dir")

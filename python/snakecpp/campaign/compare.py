@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from . import stats, store
-from .report import _values, error_metric, fmt
+from .report import _values, error_metric, fmt, group_label
 
 
 def _key(record: dict[str, Any]) -> tuple[str, str]:
@@ -20,8 +20,7 @@ def _key(record: dict[str, Any]) -> tuple[str, str]:
 
 
 def _label(key: tuple[str, str]) -> str:
-    grid = json.loads(key[1])
-    return key[0] + (" [" + ", ".join(f"{k} = {v}" for k, v in grid.items()) + "]" if grid else "")
+    return group_label(key)  # the report's label: file name and grid point
 
 
 def compare(dir_a: str | Path, dir_b: str | Path, metrics: list[str] | None = None, alpha: float = 0.05,

@@ -22,7 +22,7 @@ def group_key(record: dict[str, Any]) -> tuple[str, str]:
 
 def group_label(key: tuple[str, str]) -> str:
     grid = json.loads(key[1])
-    point = ", ".join(f"{k} = {v}" for k, v in grid.items())
+    point = ", ".join(f"{k} = {v:.6g}" if isinstance(v, float) else f"{k} = {v}" for k, v in grid.items())
     return Path(key[0]).name + (f" [{point}]" if point else "")
 
 

@@ -123,11 +123,17 @@ def _prepare(out: Path, spec: dict[str, Any], spec_path: Path, resume: bool, kin
 
 
 def run(spec_path: str | Path, out: str | Path, workers: int | None = None, ray: str | None = None,
-        resume: bool = False, keep_logs: bool = False, report: bool = True) -> int:
+        resume: bool = False, keep_logs: bool = False, report: bool = True, dry_run: bool = False) -> int:
     """``campaign run``: returns the exit code (0 all runs ok, 1 some failed, 2 error, 130 interrupted)."""
     spec_path, out = Path(spec_path), Path(out)
     spec = load_spec(spec_path, "campaign")
     tasks = plan(spec, keep_logs=keep_logs)
+    if dry_run:  # the spec and every grid point checked, nothing run or written
+        engines = sorted({t.engine for t in tasks})
+        print(f"campaign: {len(tasks)} runs ({len(spec['configs'])} config(s) x {len(spec['seeds'])} seed(s) x "
+              f"{len(tasks) // (len(spec['configs']) * len(spec['seeds']))} grid point(s)) on {', '.join(engines)}; "
+              f"first: {tasks[0].run_id}")
+        return EXIT_OK
     out.mkdir(parents=True, exist_ok=True)
     with store.Lock(out):
         _prepare(out, spec, spec_path, resume, "campaign")
