@@ -3,7 +3,8 @@
     PYTHONPATH=python python3 bench/campaign_bench.py [--duration 10] [--runs 4] [--config examples/tracking.toml]
 
 Prints, and writes as JSON to --json (default: runs/campaign_bench.json):
-1. a MuJoCo run's wall time as a multiple of its simulated time, on one core (runs one after the other);
+1. a MuJoCo run's wall time (and CPU time) as a multiple of its simulated time, on one core (runs one after the
+   other; the load average is printed, since other work on the machine stretches wall times);
 2. the speed-up of 2 local workers against 1 on the same runs;
 3. Ray's overhead per MuJoCo run on a private local cluster (127.0.0.1, 2 CPUs): (a) one run at a time, the
    driver's time from submit to record minus the run's own wall time, as a fraction of it; (b) the whole batch on 2
@@ -55,10 +56,15 @@ def main() -> int:
     load0 = os.getloadavg()[0]  # other work on the machine shows in every number below
     print(f"bench: {args.runs} MuJoCo runs of {args.duration:g} s of {Path(args.config).name}; {os.cpu_count()} "
           f"cores, load {load0:.1f}; {versions()}", file=sys.stderr)
+    from snakecpp.campaign.execute import _preload
+
+    _preload({"mujoco"})  # the driver's one-time import of MuJoCo stays out of the timings, as in a long campaign
     t1, r1 = batch(LocalPool(1))
     per_run = [r["wall_s"] / args.duration for r in r1]
-    print(f"1 worker: {t1:.1f} s; a run takes {statistics.median(per_run):.2f}x its simulated time "
-          f"(runs: {', '.join(f'{x:.2f}' for x in per_run)})", file=sys.stderr)
+    per_cpu = [r["cpu_s"] / args.duration for r in r1]  # what the run itself used, whatever else the machine did
+    print(f"1 worker: {t1:.1f} s; a run takes {statistics.median(per_run):.2f}x its simulated time in wall time, "
+          f"{statistics.median(per_cpu):.2f}x in CPU time (runs: {', '.join(f'{x:.2f}' for x in per_run)})",
+          file=sys.stderr)
     t2, r2 = batch(LocalPool(2))
     print(f"2 workers: {t2:.1f} s; speed-up {t1 / t2:.2f}", file=sys.stderr)
 
@@ -94,6 +100,7 @@ def main() -> int:
     result = {"config": args.config, "duration": args.duration, "runs": args.runs, "cores": os.cpu_count(),
               "load_before": load0, "load_after": os.getloadavg()[0],
               "versions": versions(), "run_time_per_sim_time_1core": statistics.median(per_run),
+              "cpu_time_per_sim_time": statistics.median(per_cpu),
               "batch_1_worker_s": t1, "batch_2_workers_s": t2, "speedup_2_vs_1": t1 / t2,
               "ray_overhead_single_run": statistics.median(single), "ray_overhead_single_runs": single,
               "ray_batch_2cpu_s": tr, "ray_batch_vs_pool": (tr - t2) / t2, "ray_metrics_equal_pool": same}

@@ -50,7 +50,9 @@ class LocalCluster:
         self.head: subprocess.Popen | None = None
 
     def __enter__(self) -> "LocalCluster":
-        ray = shutil.which("ray") or "ray"
+        # The `ray` script of this Python (a venv's bin/ need not be on PATH), else the one on PATH.
+        beside = os.path.join(os.path.dirname(sys.executable), "ray")
+        ray = beside if os.access(beside, os.X_OK) else (shutil.which("ray") or "ray")
         subprocess.run([ray, "get-auth-token", "--generate"], env=self.env, check=True, capture_output=True,
                        timeout=60)
         self.env["RAY_AUTH_TOKEN_PATH"] = os.path.join(self.dir, ".ray", "auth_token")

@@ -148,6 +148,10 @@ def run(spec_path: str | Path, out: str | Path, workers: int | None = None, ray:
               f"{where}", file=sys.stderr)
         try:
             execute(todo, out, spec["criteria"], workers, ray, total=len(tasks), done=len(tasks) - len(todo))
+        except crit.MissingMetric as e:
+            n = len(store.read_runs(runs))
+            raise SpecError(f"{e}\ncampaign stopped with {n} of {len(tasks)} runs recorded; fix [criteria] and start "
+                            f"again with another --out (a resume with an edited spec is refused)") from None
         except KeyboardInterrupt:
             print(f"\ncampaign: interrupted; {len(store.read_runs(runs))} of {len(tasks)} runs recorded; continue "
                   f"with: snakecpp campaign run {spec_path} --out {out} --resume", file=sys.stderr)
