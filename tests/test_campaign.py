@@ -20,10 +20,44 @@ from snakecpp.campaign import stats, store
 from snakecpp.campaign.plan import draw_perturbations, materialize, plan
 from snakecpp.campaign.spec import PERTURBATIONS
 
-from campaign_util import cli, env, records, stable, write_spec
 from conftest import EXAMPLES
 
 TRACKING = str(EXAMPLES / "tracking.toml")
+
+# --- helpers (test_campaign_ray.py uses them too) ------------------------------------------------------------------
+
+#: The folder that holds the snakecpp package in use (the worktree's python/ or site-packages): subprocesses and
+#: Ray workers get it first on PYTHONPATH, so that they run the same package as the test.
+PACKAGE_ROOT = str(Path(snakecpp.__file__).resolve().parents[1])
+
+
+def env(**extra: str) -> dict[str, str]:
+    e = dict(os.environ)
+    e["PYTHONPATH"] = os.pathsep.join([PACKAGE_ROOT] + ([e["PYTHONPATH"]] if e.get("PYTHONPATH") else []))
+    e.update(extra)
+    return e
+
+
+def write_spec(path: Path, configs: list[str] | None = None, seeds: int | list[int] = 3, duration: float = 8.0,
+               body: str = "") -> Path:
+    configs = configs or [str(EXAMPLES / "tracking.toml")]
+    path.write_text(f"[campaign]\nconfigs = {json.dumps(configs)}\nseeds = {json.dumps(seeds)}\n"
+                    f"duration = {duration}\n{body}")
+    return path
+
+
+def cli(*args: str, timeout: float = 300, **env_extra: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "snakecpp", *args], capture_output=True, text=True,
+                          timeout=timeout, env=env(**env_extra))
+
+
+def records(out: Path) -> list[dict]:
+    return [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines() if line.strip()]
+
+
+def stable(metrics: dict) -> dict:
+    """A summary without what differs between two runs of the same task (timing, the temporary config path)."""
+    return {k: v for k, v in metrics.items() if k not in ("wall_time", "config")}
 
 
 def spec_text(body: str, configs: str = f'["{TRACKING}"]') -> str:
@@ -315,3 +349,33 @@ def test_the_cli_lists_the_commands():
     r = cli("campaign", "--help")
     assert r.returncode == 0 and all(c in r.stdout for c in ("run", "rerun", "report", "compare"))
     assert cli("tune", "--help").returncode == 0
+
+
+def test_tune_killed_mid_trial_resumes_without_running_a_run_twice(tmp_path):
+    spec = tmp_path / "t.toml"
+    spec.write_text(f'[campaign]\nconfigs = ["{TRACKING}"]\nduration = 30.0\n'
+                    '[search]\n"control.kv" = {low = 1.0, high = 4.0}\n'
+                    '[tune]\ntrials = 2\nseeds_per_trial = 4\nobjective = "max_position_error_after_settle"\n'
+                    "[perturb]\ninitial_phi_noise = 0.02\n")
+    out = tmp_path / "tune"
+    proc = subprocess.Popen([sys.executable, "-m", "snakecpp", "tune", str(spec), "--out", str(out), "--workers",
+                             "1"], env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    runs = out / "runs.jsonl"
+    deadline = time.time() + 120
+    while time.time() < deadline and proc.poll() is None:
+        if runs.is_file() and runs.read_bytes().count(b"\n") >= 2:
+            break
+        time.sleep(0.01)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert 2 <= len(records(out)) < 4, "the kill should land inside the first trial"
+    r = cli("tune", str(spec), "--out", str(out), "--workers", "2")
+    assert r.returncode == 0, r.stderr
+    recs = records(out)
+    assert len(recs) == 8 and len({x["run_id"] for x in recs}) == 8  # 2 trials x 4 seeds, each run once
+    import optuna
+
+    study = optuna.load_study(study_name="snakecpp-tune", storage=f"sqlite:///{out / 'study.db'}")
+    states = [t.state.name for t in study.trials]
+    assert states.count("COMPLETE") == 2 and states[0] == "FAIL"  # the killed trial, asked again as trial 1
+    assert study.trials[1].params == study.trials[0].params

@@ -6,7 +6,7 @@ import pytest
 
 from snakecpp.campaign.ray_local import LocalCluster
 
-from campaign_util import cli, env, records, stable, write_spec
+from test_campaign import cli, env, records, stable, write_spec
 
 
 @pytest.fixture(scope="module")
