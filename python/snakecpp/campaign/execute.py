@@ -17,24 +17,28 @@ from typing import Any, Iterable, Iterator
 
 
 
+def _git_commit(folder: Path) -> str | None:
+    """HEAD of the checkout that holds ``folder`` ("-dirty" with uncommitted changes), None outside one."""
+    try:
+        out = subprocess.run(["git", "-C", str(folder), "rev-parse", "HEAD"], capture_output=True, text=True,
+                             timeout=10)
+        if out.returncode != 0:
+            return None
+        dirty = subprocess.run(["git", "-C", str(folder), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    # Numbers from uncommitted code cannot be reproduced from the commit alone.
+    return out.stdout.strip() + ("-dirty" if dirty.returncode == 0 and dirty.stdout.strip() else "")
+
+
 @functools.lru_cache(maxsize=1)
 def versions() -> dict[str, Any]:
-    """snakecpp's version and commit (None outside a git checkout), mujoco's version (None: not installed)."""
+    """snakecpp's version and commit, mujoco's version (None: not installed), Python's."""
     import snakecpp
 
-    here = Path(snakecpp.__file__).resolve().parent
-    commit = None
-    try:
-        out = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True,
-                             timeout=10)
-        if out.returncode == 0:
-            commit = out.stdout.strip()
-            dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
-                                   capture_output=True, text=True, timeout=10)
-            if dirty.returncode == 0 and dirty.stdout.strip():
-                commit += "-dirty"  # numbers from uncommitted code cannot be reproduced from the commit alone
-    except (OSError, subprocess.SubprocessError):
-        pass
+    # An installed wheel is no git checkout: a build that records its commit (snakecpp.__commit__) is read first.
+    commit = getattr(snakecpp, "__commit__", None) or _git_commit(Path(snakecpp.__file__).resolve().parent)
     try:
         from importlib.metadata import version
 
