@@ -379,3 +379,23 @@ def test_tune_killed_mid_trial_resumes_without_running_a_run_twice(tmp_path):
     states = [t.state.name for t in study.trials]
     assert states.count("COMPLETE") == 2 and states[0] == "FAIL"  # the killed trial, asked again as trial 1
     assert study.trials[1].params == study.trials[0].params
+
+
+def test_a_run_whose_process_dies_is_recorded_and_the_others_finish(tmp_path, monkeypatch):
+    from snakecpp.campaign import execute
+
+    spec = parse_spec(spec_text("seeds = 3\nduration = 6.0\n"), tmp_path)
+    tasks = [t.to_dict() for t in plan(spec)]
+    real = execute.run_task
+    doomed = tasks[1]["run_id"]
+
+    def crashing(task):  # the run's process dies, as under the kernel's OOM killer or a crash in C++
+        if task["run_id"] == doomed:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return real(task)
+
+    monkeypatch.setattr(execute, "run_task", crashing)  # the forked run processes call the module's run_task
+    recs = {r["run_id"]: r for r in execute.LocalPool(2).run(tasks)}
+    assert set(recs) == {t["run_id"] for t in tasks}
+    assert recs[doomed]["status"] == "failed" and f"signal {int(signal.SIGKILL)}" in recs[doomed]["error"]
+    assert all(r["status"] == "ok" for k, r in recs.items() if k != doomed)
