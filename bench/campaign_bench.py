@@ -16,7 +16,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -31,7 +33,19 @@ def main() -> int:
     ap.add_argument("--runs", type=int, default=4, help="runs per batch (seeds)")
     ap.add_argument("--single", type=int, default=3, help="runs submitted one at a time to Ray")
     ap.add_argument("--json", default=str(ROOT / "runs" / "campaign_bench.json"))
+    ap.add_argument("--same-session", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if not args.same_session:
+        # Linux's autogroup scheduler shares the CPU between sessions, not processes: the Ray cluster runs in its own
+        # session, so the local pool must too, or under load from other sessions its 2 workers get the CPU share
+        # of one and the comparison is unfair. The bench runs itself again as the leader of a new session.
+        child = subprocess.Popen([sys.executable, __file__, *sys.argv[1:], "--same-session"],
+                                 start_new_session=True)
+        try:
+            return child.wait()
+        except KeyboardInterrupt:
+            os.killpg(child.pid, signal.SIGKILL)
+            return 130
 
     import snakecpp
     from snakecpp.campaign.execute import LocalPool, RayPool, versions
@@ -103,7 +117,11 @@ def main() -> int:
               "cpu_time_per_sim_time": statistics.median(per_cpu),
               "batch_1_worker_s": t1, "batch_2_workers_s": t2, "speedup_2_vs_1": t1 / t2,
               "ray_overhead_single_run": statistics.median(single), "ray_overhead_single_runs": single,
-              "ray_batch_2cpu_s": tr, "ray_batch_vs_pool": (tr - t2) / t2, "ray_metrics_equal_pool": same}
+              "ray_batch_2cpu_s": tr, "ray_batch_vs_pool": (tr - t2) / t2, "ray_metrics_equal_pool": same,
+              # each run's own (wall, CPU) seconds in the three batches: where the time went
+              "runs_1_worker": [(r["wall_s"], r["cpu_s"]) for r in r1],
+              "runs_2_workers": [(r["wall_s"], r["cpu_s"]) for r in r2],
+              "runs_ray": [(r["wall_s"], r["cpu_s"]) for r in rr]}
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(result, indent=2) + "\n")
     print(json.dumps(result, indent=2))
