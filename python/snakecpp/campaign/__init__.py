@@ -33,15 +33,22 @@ def _workers(text: str) -> int:
 
 
 def _execution_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--workers", type=_workers, default=None, help="local processes (default: all cores)")
+    p.add_argument("--workers", type=_workers, default=None, help="local processes (default: all cores; not with "
+                   "--ray)")
     p.add_argument("--ray", metavar="ADDRESS", default=None,
                    help="run on an existing Ray cluster: host:port of its head, or auto")
     p.add_argument("--keep-logs", action="store_true", help="keep each run's log.csv in DIR/runs/RUN_ID/")
 
 
+def _check_execution(args: argparse.Namespace) -> None:
+    if args.ray and args.workers:
+        raise ValueError("--workers and --ray: give one (a Ray cluster runs one run per CPU it has)")
+
+
 def _run(args: argparse.Namespace) -> int:
     from . import runner
 
+    _check_execution(args)
     return runner.run(args.spec, args.out, workers=args.workers, ray=args.ray, resume=args.resume,
                       keep_logs=args.keep_logs, dry_run=args.dry_run)
 
@@ -70,6 +77,7 @@ def _compare(args: argparse.Namespace) -> int:
 def _tune(args: argparse.Namespace) -> int:
     from .tune import tune
 
+    _check_execution(args)
     return tune(args.spec, args.out, trials=args.trials, workers=args.workers, ray=args.ray,
                 keep_logs=args.keep_logs)
 

@@ -10,6 +10,7 @@ import itertools
 import json
 import math
 import tempfile
+import tomllib
 import zlib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -133,14 +134,16 @@ def draw_perturbations(perturb: dict[str, Any], seed: int, initial_phi: list[flo
     return out
 
 
-def _resolved(config: str, point: dict[str, Any], engine_hint: str | None, files: dict[str, str]) -> tuple[Any, str]:
-    """The base config with the grid point applied, loaded by the core (so a bad grid value is refused before any
-    run, naming the key) and the engine the run uses."""
+def _resolved(config: str, point: dict[str, Any], spec: dict[str, Any], files: dict[str, str]) -> tuple[Any, str]:
+    """The base config with the grid point (and the duration) applied, loaded by the core, so that a bad grid value
+    is refused before any run, naming the key; and the engine the run uses."""
     from .. import _core
 
     tables: dict = {}
     for key, value in point.items():
         _set(tables, tuple(key.split(".")), value)
+    if spec["duration"] is not None:
+        _set(tables, DURATION_KEY, spec["duration"])
     with tempfile.TemporaryDirectory(prefix="snakecpp-plan-") as tmp:
         path = Path(tmp) / "config.toml"
         materialize(files, Path(tmp))
@@ -150,11 +153,9 @@ def _resolved(config: str, point: dict[str, Any], engine_hint: str | None, files
         except ValueError as e:
             where = f" with [grid] {json.dumps(point)}" if point else ""
             raise SpecError(f"{config}{where}: {e}") from None
-    engine = engine_hint
-    if engine is None:
+    engine = spec["engine"]
+    if engine is None:  # the config's own: [engine] type, else the kinematic engine
         engine_table = cfg.section("engine")
-        import tomllib
-
         engine = tomllib.loads(engine_table).get("type", "kinematic") if engine_table else "kinematic"
     return cfg, engine
 
@@ -169,7 +170,7 @@ def plan(spec: dict[str, Any], keep_logs: bool = False, points: list[dict[str, A
     files = {snapshot_path(p): text for p, text in spec["config_files"].items()}
     for config, as_written in zip(spec["configs"], spec["configs_as_written"]):
         for point in points:
-            cfg, engine = _resolved(config, point, spec["engine"], files)
+            cfg, engine = _resolved(config, point, spec, files)
             for seed in seeds:
                 tables: dict = {}
                 for key, value in point.items():
