@@ -237,6 +237,9 @@ def test_sigkill_then_resume_runs_every_missing_run_exactly_once(tmp_path):
     ids = [x["run_id"] for x in records(out)]
     planned = [t.run_id for t in plan(parse_spec(spec.read_text(), tmp_path))]
     assert sorted(ids) == sorted(planned)  # each exactly once
+    from snakecpp.campaign.runner import tmp_root
+
+    assert not tmp_root(out).exists()  # the killed runs' folders are gone too
     # Resuming a finished campaign runs nothing.
     r = cli("campaign", "run", str(spec), "--out", str(out), "--resume")
     assert r.returncode == 0 and "0 to run" in r.stderr and len(records(out)) == 10

@@ -62,7 +62,10 @@ def run_task(task: dict[str, Any]) -> dict[str, Any]:
     record: dict[str, Any] = {k: task[k] for k in ("run_id", "config", "seed", "perturb", "grid", "engine")}
     record.update(task.get("extra") or {})
     record["host"] = socket.gethostname()
-    tmp = Path(tempfile.mkdtemp(prefix=f"snakecpp-{task['run_id']}-"))
+    root = task.get("tmp_root")
+    if root:
+        Path(root).mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f"{task['run_id']}-", dir=root))
     wall0, cpu0 = time.perf_counter(), time.process_time()
     try:
         materialize(task.get("files") or {}, tmp)

@@ -36,6 +36,7 @@ class Task:
     files: dict[str, str] = field(default_factory=dict)  # the snapshot: relative path -> text (materialize)
     keep_logs: bool = False
     extra: dict[str, Any] = field(default_factory=dict)  # e.g. the tune trial number
+    tmp_root: str | None = None  # where the run's temporary folder goes (None: the system's temporary folder)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

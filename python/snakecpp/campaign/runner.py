@@ -1,7 +1,10 @@
 """``snakecpp campaign run`` and ``campaign rerun``: plan, skip what runs.jsonl has, run the rest, record."""
 from __future__ import annotations
 
+import hashlib
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any, Iterable
@@ -58,6 +61,18 @@ class Progress:
             self.bar.close()
 
 
+def tmp_root(out: Path) -> Path:
+    """The parent of the campaign's run folders: one per campaign folder, in the system's temporary folder (fast
+    local disk, whatever DIR is on), emptied whenever a command takes DIR's lock, since the folders of runs killed
+    with their driver are left behind."""
+    digest = hashlib.sha1(str(Path(out).resolve()).encode()).hexdigest()[:12]
+    return Path(tempfile.gettempdir()) / f"snakecpp-campaign-{digest}"
+
+
+def clear_tmp(out: Path) -> None:
+    shutil.rmtree(tmp_root(out), ignore_errors=True)
+
+
 def _write_files(out: Path, record: dict[str, Any]) -> None:
     files = record.pop("files", None)
     if files:
@@ -78,6 +93,8 @@ def execute(tasks: list[Task], out: Path, criteria: dict, workers: int | None, r
     counts = {"ok": 0, "failed": 0, "success": 0}
     if not tasks:
         return counts
+    for t in tasks:
+        t.tmp_root = str(tmp_root(out))
     pool = make_pool(workers, ray)
     bar = Progress(total if total is not None else len(tasks), done, label)
     runs = out / store.RUNS
@@ -137,6 +154,7 @@ def run(spec_path: str | Path, out: str | Path, workers: int | None = None, ray:
     out.mkdir(parents=True, exist_ok=True)
     with store.Lock(out):
         _prepare(out, spec, spec_path, resume, "campaign")
+        clear_tmp(out)
         runs = out / store.RUNS
         if store.repair(runs):
             print(f"campaign: cut a partial last line from {runs} (a run killed while being recorded runs again)",
@@ -156,6 +174,8 @@ def run(spec_path: str | Path, out: str | Path, workers: int | None = None, ray:
             print(f"\ncampaign: interrupted; {len(store.read_runs(runs))} of {len(tasks)} runs recorded; continue "
                   f"with: snakecpp campaign run {spec_path} --out {out} --resume", file=sys.stderr)
             return EXIT_INTERRUPTED
+        finally:
+            clear_tmp(out)
         records = store.read_runs(runs)
     failed = sum(r["status"] != "ok" for r in records)
     if report:

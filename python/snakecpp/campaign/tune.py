@@ -17,7 +17,7 @@ from . import store
 from .criteria import MissingMetric
 from .execute import make_pool
 from .plan import config_text, plan
-from .runner import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_OK, _prepare, execute
+from .runner import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_OK, _prepare, clear_tmp, execute
 from .spec import load_spec
 
 STUDY = "study.db"
@@ -77,6 +77,7 @@ def tune(spec_path: str | Path, out: str | Path, trials: int | None = None, work
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     with store.Lock(out):
         _prepare(out, spec, spec_path, resume=True, kind="tune")
+        clear_tmp(out)
         runs = out / store.RUNS
         store.repair(runs)
         storage = f"sqlite:///{out / STUDY}"
@@ -139,6 +140,8 @@ def tune(spec_path: str | Path, out: str | Path, trials: int | None = None, work
             print(f"\ntune: interrupted; run the same command again to continue ({finished()} trials done)",
                   file=sys.stderr)
             return EXIT_INTERRUPTED
+        finally:
+            clear_tmp(out)
         return _write_best(study, spec, out)
 
 
