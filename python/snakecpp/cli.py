@@ -4,6 +4,8 @@
     snakecpp plot DIR
     snakecpp compare DIR_A DIR_B ... --out compare.png
     snakecpp candidates --n 9 --wheel 8 --n-g 4 --n-l 4 --n-c 2
+    snakecpp campaign run|rerun|report|compare ...   (snakecpp.campaign)
+    snakecpp tune SPEC.toml --trials N --out DIR
 """
 from __future__ import annotations
 
@@ -74,6 +76,9 @@ def build_parser() -> argparse.ArgumentParser:
         calibrate = None
     if calibrate is not None and hasattr(calibrate, "add_parser"):
         calibrate.add_parser(sub)
+    from . import campaign  # `campaign` and `tune` (docs/campaigns.md); imports nothing heavy
+
+    campaign.add_parser(sub)
     return p
 
 
@@ -119,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
             from . import schema
 
             print(schema.markdown() if args.markdown else schema.text(args.section))
-        elif args.command == "calibrate":
+        elif args.command in ("calibrate", "campaign", "tune"):
             return args.func(args)
     except (ValueError, FileNotFoundError, OSError, RuntimeError) as e:
         print(f"snakecpp {args.command}: error: {e}", file=sys.stderr)
