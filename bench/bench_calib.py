@@ -26,10 +26,8 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from test_calib_synth import Truth, compose, make_recording, tail_wheel, write_config  # noqa: E402
-
-from snakecpp import _core  # noqa: E402
+from snakecpp import _core
+from snakecpp.testing.synthetic_take import Truth, compose, make_recording, tail_wheel, write_config, z_scores
 
 NAMES = None
 
@@ -148,9 +146,6 @@ def ceres_fit(config, mocap, joints):
 
 def coverage(seeds: int, duration: float = 30.0) -> str:
     """z-scores of all free parameters over `seeds` independent takes, for both time alignments."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-    from test_calib_cli import z_scores
-
     truth = Truth()
     lines = ["| align | takes | z-scores | RMS z | within 1 sigma | within 3 sigma | max abs z | reduced chi^2 "
              "| frames per take |", "|---|---|---|---|---|---|---|---|---|"]

@@ -13,22 +13,7 @@ import numpy as np
 import pytest
 
 from snakecpp import _core, calibrate
-from test_calib_synth import Truth, make_recording, write_config
-
-
-def z_scores(cal: dict, truth: Truth) -> dict[str, float]:
-    """(estimate - truth) / sigma of every parameter with sigma > 0."""
-    z = {}
-    pairs = [("link_length", cal["link_length"], truth.link_length, cal["link_length_sigma"])]
-    for i in range(truth.n):
-        pairs.append((f"yaw_offsets[{i}]", cal["yaw_offsets"][i], truth.yaw_offsets[i], cal["yaw_offsets_sigma"][i]))
-    for name in ("head_body", "tail_body"):
-        for i in range(3):
-            pairs.append((f"{name}[{i}]", cal[name][i], getattr(truth, name)[i], cal[name + "_sigma"][i]))
-    for name, est, tru, sd in pairs:
-        if sd > 0:
-            z[name] = (est - tru) / sd
-    return z
+from snakecpp.testing.synthetic_take import Truth, make_recording, write_config, z_scores
 
 
 @pytest.fixture(scope="module")

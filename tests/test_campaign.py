@@ -80,8 +80,8 @@ def test_an_unknown_key_is_refused_by_name(body, named, tmp_path):
 
 
 @pytest.mark.parametrize("body, named, allowed", [
-    ("[perturb]\nfriction_scale = [0.0, 1.2]\n", "friction_scale", "(0, 10]"),
-    ("[perturb]\nmocap_latency = -0.01\n", "mocap_latency", "[0, 1] s"),
+    ("[perturb]\ninitial_phi_noise = [0.0, 2.0]\n", "initial_phi_noise", "[0, 1.5708] rad"),
+    ("[perturb]\nmocap_latency = \"1 ms\"\n", "mocap_latency", "0 <= latency <= 1 s ([mocap] latency)"),
     ("[perturb]\nlink_length_error = [0.001, -0.001]\n", "link_length_error", "low <= high"),
     ("seeds = 0\n", "seeds", "1..100000"),
     ("seeds = [1, 1]\n", "seeds", "twice"),
@@ -104,6 +104,22 @@ def test_configs_are_required_and_must_exist(tmp_path):
         parse_spec(spec_text("", '["nope.toml"]'), tmp_path)
 
 
+@pytest.mark.parametrize("body, named, allowed", [
+    # The config key's own range (the core's schema), at either end of a drawn range.
+    ("[perturb]\nfriction_scale = [0.0, 1.2]\n", "[engine] friction_scale = 0", "0.1 <= friction_scale <= 10"),
+    ("[perturb]\nmocap_noise = [0.0, 2.0]\n", "[mocap] noise_position = 2", "0 <= noise_position <= 1"),
+    # What the engine that runs the config refuses: the kinematic engine has no friction, and a latency above dt.
+    ("[perturb]\nfriction_scale = [0.9, 1.1]\n", "friction_scale", "MuJoCo only"),
+    ("[perturb]\nmocap_latency = [0.0, 0.2]\n", "[mocap] latency", "dt"),
+])
+def test_a_perturbation_range_is_checked_by_the_core_at_both_ends(body, named, allowed, tmp_path):
+    spec = parse_spec(spec_text(body), tmp_path)
+    with pytest.raises(SpecError) as e:
+        plan(spec)
+    assert "[perturb] " + body.split("\n")[1].split(" = ")[0] in str(e.value)
+    assert named in str(e.value) and allowed in str(e.value)
+
+
 def test_a_bad_grid_value_is_refused_before_any_run(tmp_path):
     spec = write_spec(tmp_path / "s.toml", body='[grid]\n"control.Kp" = [4.0, -1.0]\n')
     r = cli("campaign", "run", str(spec), "--out", str(tmp_path / "out"), "--workers", "1")
@@ -122,11 +138,11 @@ def test_run_ids_are_stable_and_draws_independent_per_perturbation(tmp_path):
     assert len({t.run_id for t in a}) == 8
     assert [t.perturb for t in a] == [t.perturb for t in b]
     # Adding a perturbation leaves the others' draws as they were.
-    more = parse_spec(spec_text("seeds = 4\n" + base + "friction_scale = [0.8, 1.2]\n"), tmp_path)
+    more = parse_spec(spec_text("seeds = 4\n" + base + "mocap_noise = [0.0, 0.002]\n"), tmp_path)
     for t, u in zip(a, plan(more)):
         assert t.run_id == u.run_id
-        assert {k: v for k, v in u.perturb.items() if k != "friction_scale"} == t.perturb
-        assert 0.8 <= u.perturb["friction_scale"] <= 1.2
+        assert {k: v for k, v in u.perturb.items() if k != "mocap_noise"} == t.perturb
+        assert 0.0 <= u.perturb["mocap_noise"] <= 0.002
     lat = [t.perturb["mocap_latency"] for t in a]
     assert all(0.0 <= v <= 0.02 for v in lat) and len(set(lat[:4])) == 4  # one draw per seed
     # The same seed draws the same model errors at every grid point (common random numbers).
@@ -144,13 +160,24 @@ def test_the_run_config_applies_grid_seed_and_initial_phi_draw(tmp_path):
     base = snakecpp.load_config(TRACKING)
     np.testing.assert_allclose(np.array(cfg.initial_phi) - np.array(base.initial_phi),
                                task.perturb["initial_phi_delta"], atol=1e-15)
-    assert cfg.duration == 3.0 and "kv = 1.5" in cfg.section("control")
-    assert "seed = 7" in task.config_toml
-    # Every perturbation lands in its one config key.
-    for name, p in PERTURBATIONS.items():
-        if p.target:
-            drawn = draw_perturbations({name: p.high}, 0, None)
-            assert drawn == {name: p.high}
+    assert cfg.duration == 3.0 and cfg.control.gains.kv == 1.5 and cfg.mocap.seed == 7
+
+
+def test_every_perturbation_lands_in_its_one_config_key(tmp_path):
+    values = {"mocap_noise": 0.0021, "mocap_latency": 0.013, "friction_scale": 0.77, "mass_scale": 1.3,
+              "link_length_error": -0.0017}
+    assert set(values) == {n for n, p in PERTURBATIONS.items() if p.target}
+    body = "engine = \"mujoco\"\n[perturb]\n" + "".join(f"{k} = {v}\n" for k, v in values.items())
+    (task,) = plan(parse_spec(spec_text(body), tmp_path))
+    materialize(task.files, tmp_path)
+    (tmp_path / "run.toml").write_text(task.config_toml)
+    cfg = snakecpp.load_config(str(tmp_path / "run.toml"))
+    read = {("mocap", "noise_position"): cfg.mocap.position_noise("mujoco"), ("mocap", "latency"): cfg.mocap.latency,
+            ("engine", "friction_scale"): cfg.engine.friction_scale, ("engine", "mass_scale"): cfg.engine.mass_scale,
+            ("engine", "link_length_error"): cfg.engine.link_length_error}
+    for name, value in values.items():
+        assert read[PERTURBATIONS[name].target] == value, name
+        assert task.perturb[name] == value
 
 
 # --- store and statistics ------------------------------------------------------------------------------------------
@@ -189,18 +216,20 @@ def test_bootstrap_and_mann_whitney_see_a_shift_and_not_its_absence():
 
 def test_a_broken_run_is_recorded_as_failed_and_the_others_finish(tmp_path):
     broken = tmp_path / "broken.toml"
-    # Loads, then fails in the run itself: a [spatial] section turns it into a 3D run, which refuses horizon > 0.
-    broken.write_text(f'include = ["{TRACKING}"]\n[spatial]\nbogus = 1\n')
+    # A config that passes the plan fails nowhere else, so the runs of this one raise by the documented fault
+    # injection, after a real run.
+    broken.write_text(f'include = ["{TRACKING}"]\n')
     spec = write_spec(tmp_path / "s.toml", configs=[TRACKING, str(broken)], seeds=3,
                       body="[perturb]\ninitial_phi_noise = 0.01\n[criteria]\nmax_abs_phi = {max = 1.5708}\n")
     out = tmp_path / "out"
-    r = cli("campaign", "run", str(spec), "--out", str(out), "--workers", "2")
+    r = cli("campaign", "run", str(spec), "--out", str(out), "--workers", "2", SNAKECPP_CAMPAIGN_FAULT="broken-*")
     assert r.returncode == 1, r.stderr
     recs = records(out)
     assert len(recs) == 6 and len({x["run_id"] for x in recs}) == 6
     failed = [x for x in recs if x["status"] == "failed"]
     assert {x["config"] for x in failed} == {str(broken)} and len(failed) == 3
-    assert all("horizon" in x["error"] and "Traceback" in x["traceback"] and x["success"] is False for x in failed)
+    assert all("SNAKECPP_CAMPAIGN_FAULT" in x["error"] and "Traceback" in x["traceback"] and x["success"] is False
+               for x in failed)
     ok = [x for x in recs if x["status"] == "ok"]
     assert len(ok) == 3
     for x in ok:

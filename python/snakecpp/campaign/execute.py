@@ -3,6 +3,7 @@ pool and Ray, which both call that same function, so that both give the same rec
 """
 from __future__ import annotations
 
+import fnmatch
 import functools
 import os
 import shutil
@@ -49,6 +50,12 @@ def versions() -> dict[str, Any]:
             "python": ".".join(map(str, sys.version_info[:3]))}
 
 
+#: A glob of run ids whose run raises after it finishes: a real run that fails, for testing how the pool, the
+#: report and your own scripts treat failed runs (docs/campaigns.md, "Execution"). A well-checked config fails at
+#: the plan, before any run, so there is no config that reliably fails only inside a run.
+FAULT_VARIABLE = "SNAKECPP_CAMPAIGN_FAULT"
+
+
 def run_task(task: dict[str, Any]) -> dict[str, Any]:
     """Runs one task (a :class:`.plan.Task` as a dict) in a private temporary folder and returns its record.
 
@@ -72,6 +79,9 @@ def run_task(task: dict[str, Any]) -> dict[str, Any]:
         config = tmp / "config.toml"
         config.write_text(task["config_toml"])
         metrics = simulate(config, tmp, engine=task["engine"], progress=False)
+        fault = os.environ.get(FAULT_VARIABLE)
+        if fault and fnmatch.fnmatchcase(task["run_id"], fault):
+            raise RuntimeError(f"{FAULT_VARIABLE} = {fault!r} matches this run: a fault injected after the run")
         record.update(status="ok", metrics=metrics)
     except BaseException as e:  # a run that raises is data; KeyboardInterrupt too is recorded, then re-raised
         record.update(status="failed", error=f"{type(e).__name__}: {e}", traceback=traceback.format_exc(),

@@ -10,7 +10,6 @@ import itertools
 import json
 import math
 import tempfile
-import tomllib
 import zlib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -135,29 +134,58 @@ def draw_perturbations(perturb: dict[str, Any], seed: int, initial_phi: list[flo
     return out
 
 
-def _resolved(config: str, point: dict[str, Any], spec: dict[str, Any], files: dict[str, str]) -> tuple[Any, str]:
-    """The base config with the grid point (and the duration) applied, loaded by the core, so that a bad grid value
-    is refused before any run, naming the key; and the engine the run uses."""
+def _load(config: str, tables: dict, files: dict[str, str]) -> Any:
+    """The base config with ``tables`` applied, loaded (and checked) by the core; raises ValueError."""
     from .. import _core
 
+    with tempfile.TemporaryDirectory(prefix="snakecpp-plan-") as tmp:
+        path = Path(tmp) / "config.toml"
+        materialize(files, Path(tmp))
+        path.write_text(config_text(snapshot_path(config), tables))
+        return _core.load_config(str(path))
+
+
+def _check_engine(cfg: Any, engine: str) -> None:
+    """What the loop and the engine refuse at their start (e.g. the kinematic engine: friction and mass scales, a
+    latency above dt), refused now instead of in every run. The MuJoCo engine's keys are all checked by the schema,
+    and building its model takes longer than a plan should."""
+    from .. import experiment
+
+    loop = experiment.make_loop(cfg)
+    if engine == "kinematic":
+        experiment.make_engine(cfg, loop, engine, Path("."))
+
+
+def _resolved(config: str, point: dict[str, Any], spec: dict[str, Any], files: dict[str, str]) -> tuple[Any, str]:
+    """The base config with the grid point (and the duration) applied, loaded by the core, and the engine the run
+    uses. A bad grid value, or a perturbation range that the config key or the engine does not allow at either end,
+    is refused here, before any run, naming the key."""
     tables: dict = {}
     for key, value in point.items():
         _set(tables, tuple(key.split(".")), value)
     if spec["duration"] is not None:
         _set(tables, DURATION_KEY, spec["duration"])
-    with tempfile.TemporaryDirectory(prefix="snakecpp-plan-") as tmp:
-        path = Path(tmp) / "config.toml"
-        materialize(files, Path(tmp))
-        path.write_text(config_text(snapshot_path(config), tables))
-        try:
-            cfg = _core.load_config(str(path))
-        except ValueError as e:
-            where = f" with [grid] {json.dumps(point)}" if point else ""
-            raise SpecError(f"{config}{where}: {e}") from None
-    engine = spec["engine"]
-    if engine is None:  # the config's own: [engine] type, else the kinematic engine
-        engine_table = cfg.section("engine")
-        engine = tomllib.loads(engine_table).get("type", "kinematic") if engine_table else "kinematic"
+    where = f" with [grid] {json.dumps(point)}" if point else ""
+    try:
+        cfg = _load(config, tables, files)
+    except ValueError as e:
+        raise SpecError(f"{config}{where}: {e}") from None
+    engine = spec["engine"] or cfg.engine.type  # the config's own: [engine] type (default kinematic)
+    try:
+        _check_engine(cfg, engine)
+    except ValueError as e:
+        raise SpecError(f"{config}{where}: {e}") from None
+    for name, value in spec["perturb"].items():
+        target = PERTURBATIONS[name].target
+        if target is None:
+            continue
+        for end in (value if isinstance(value, list) else [value]):
+            ended = {t: dict(kv) for t, kv in tables.items()}
+            _set(ended, target, end)
+            try:
+                _check_engine(_load(config, ended, files), engine)
+            except ValueError as e:
+                raise SpecError(f"[perturb] {name} = {json.dumps(value)}{where}: {e}") from None
     return cfg, engine
 
 

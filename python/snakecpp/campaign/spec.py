@@ -16,28 +16,43 @@ ENGINES = ("kinematic", "mujoco")
 
 @dataclass(frozen=True)
 class Perturbation:
-    """One [perturb] key: the config key it writes (None: the campaign applies it itself), its bounds and unit."""
+    """One [perturb] key: the config key it writes, or None when the campaign applies it itself.
+
+    A perturbation that writes a config key has no bounds of its own: the core's schema checks the key (its range is
+    the one ``snakecpp keys`` prints), and the planner loads the config with both ends of the range before any run.
+    Only what the campaign applies itself carries ``bounds``.
+    """
 
     target: tuple[str, str] | None
-    low: float
-    high: float
     unit: str
     meaning: str
-    low_open: bool = False  # True: `low` itself is not allowed (a scale of 0)
+    bounds: tuple[float, float] | None = None  # closed; only for target None
 
 
 #: THE mapping of perturbations to config keys (the one table; engines refuse keys they cannot apply).
 PERTURBATIONS: dict[str, Perturbation] = {
-    "mocap_noise": Perturbation(("mocap", "noise_position"), 0.0, 0.1, "m", "1 sigma on the measured head position"),
-    "mocap_latency": Perturbation(("mocap", "latency"), 0.0, 1.0, "s", "age of the measured head pose"),
-    "friction_scale": Perturbation(("engine", "friction_scale"), 0.0, 10.0, "-", "tyre friction, times the config's",
-                                   low_open=True),
-    "mass_scale": Perturbation(("engine", "mass_scale"), 0.0, 10.0, "-", "every link and wheel, times the config's",
-                               low_open=True),
-    "link_length_error": Perturbation(("engine", "link_length_error"), -0.05, 0.05, "m",
+    "mocap_noise": Perturbation(("mocap", "noise_position"), "m", "1 sigma on the measured head position"),
+    "mocap_latency": Perturbation(("mocap", "latency"), "s", "age of the measured head pose"),
+    "friction_scale": Perturbation(("engine", "friction_scale"), "-", "tyre friction, times the config's"),
+    "mass_scale": Perturbation(("engine", "mass_scale"), "-", "every link and wheel, times the config's"),
+    "link_length_error": Perturbation(("engine", "link_length_error"), "m",
                                       "the robot's true link length minus the controller's"),
-    "initial_phi_noise": Perturbation(None, 0.0, math.pi / 2, "rad", "1 sigma per joint on [initial] phi"),
+    "initial_phi_noise": Perturbation(None, "rad", "1 sigma per joint on [initial] phi", (0.0, math.pi / 2)),
 }
+
+
+def allowed(name: str) -> str:
+    """What a perturbation allows, as text: the core schema's range of its config key, or its own bounds."""
+    p = PERTURBATIONS[name]
+    if p.target is None:
+        assert p.bounds is not None
+        return f"[{p.bounds[0]:g}, {p.bounds[1]:g}] {p.unit}"
+    from .. import _core
+
+    info = next(k for k in _core.config_schema() if (k.section, k.key) == p.target)
+    return f"{info.allowed} {p.unit} ([{p.target[0]}] {p.target[1]})"
+
+
 #: The run's seed goes to the engines' noise seed.
 SEED_KEY = ("mocap", "seed")
 #: [campaign] duration shortens (or lengthens) every run.
@@ -90,25 +105,25 @@ def _is_number(v: Any) -> bool:
 
 
 def _check_perturb(name: str, value: Any) -> float | list[float]:
+    """The shape of a [perturb] value (a number or [low, high]); the range is checked by the core (see Perturbation),
+    except for what the campaign applies itself."""
     p = PERTURBATIONS[name]
-    lo_txt = "(" if p.low_open else "["
-    allowed = f"{lo_txt}{p.low:g}, {p.high:g}] {p.unit}"
 
     def in_range(x: float) -> bool:
-        return (x > p.low if p.low_open else x >= p.low) and x <= p.high
+        return p.bounds is None or p.bounds[0] <= x <= p.bounds[1]
 
     if _is_number(value):
         if not in_range(value):
-            raise SpecError(f"[perturb] {name} = {value!r} is out of range: need a value in {allowed}")
+            raise SpecError(f"[perturb] {name} = {value!r} is out of range: need a value in {allowed(name)}")
         return float(value)
     if isinstance(value, list) and len(value) == 2 and all(_is_number(x) for x in value):
         lo, hi = float(value[0]), float(value[1])
-        if not (in_range(lo) and in_range(hi)):
-            raise SpecError(f"[perturb] {name} = {value!r} is out of range: need low and high in {allowed}")
         if lo > hi:
             raise SpecError(f"[perturb] {name} = {value!r}: need low <= high")
+        if not (in_range(lo) and in_range(hi)):
+            raise SpecError(f"[perturb] {name} = {value!r} is out of range: need low and high in {allowed(name)}")
         return [lo, hi]
-    raise SpecError(f"[perturb] {name} = {value!r}: need a number or [low, high] in {allowed}")
+    raise SpecError(f"[perturb] {name} = {value!r}: need a number or [low, high] in {allowed(name)}")
 
 
 def _check_seeds(value: Any) -> list[int]:
@@ -256,8 +271,8 @@ def parse_spec(text: str, base_dir: Path, mode: str = "campaign") -> dict[str, A
     perturb = {}
     for name, value in doc.get("perturb", {}).items():
         if name not in PERTURBATIONS:
-            raise SpecError(f"[perturb] {name}: unknown perturbation; allowed: " + ", ".join(
-                f"{k} ({'(' if p.low_open else '['}{p.low:g}, {p.high:g}] {p.unit})" for k, p in PERTURBATIONS.items()))
+            raise SpecError(f"[perturb] {name}: unknown perturbation; allowed: " + "; ".join(
+                f"{k} ({allowed(k)})" for k in PERTURBATIONS))
         perturb[name] = _check_perturb(name, value)
 
     # Keys the campaign writes itself; a grid or search key on one of them would be overwritten or fight it.

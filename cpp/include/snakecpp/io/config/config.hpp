@@ -229,8 +229,11 @@ inline void read_robot(const toml::table& doc, Config& c, Schema* schema) {
                               "mass of each link [kg] (support margin, MuJoCo)");
   b.mass.wheel_mass = r.number("wheel_mass", b.mass.wheel_mass, Range::closed(0, 100),
                                "mass of each tyre [kg] (support margin, MuJoCo)");
-  b.mass.wheel_track = r.number("wheel_track", b.mass.wheel_track, Range::open_closed(0, 1),
-                                "lateral offset of each tyre from its axle centre [m] (support margin, MuJoCo)");
+  // A tyre sits outside its link: the XH430 link is 28.5 mm wide (ROBOTIS e-Manual, XH430-W350 dimensions), so the
+  // offset exceeds its half width; MuJoCo's model refuses anything less.
+  b.mass.wheel_track = r.number("wheel_track", b.mass.wheel_track, Range::open_closed(0.0143, 1),
+                                "lateral offset of each tyre from its axle centre, beyond the link's half width [m] "
+                                "(support margin, MuJoCo)");
   r.finish();
 }
 
@@ -462,7 +465,10 @@ inline void read_engine(const toml::table& doc, Config& c, Schema* schema, bool 
                               "MuJoCo: tyre friction times this (the kinematic engine refuses it)");
   e.mass_scale = r.number("mass_scale", e.mass_scale, Range::closed(0.1, 10),
                           "MuJoCo: every link and tyre mass times this (the kinematic engine refuses it)");
-  e.timestep = r.number("timestep", e.timestep, Range::open_closed(0, 0.01), "MuJoCo: physics step [s]");
+  // The tyre-floor contact's solref time constant is 4 ms, and MuJoCo's docs ask for at least two physics steps
+  // per time constant (mujoco.readthedocs.io, "Solver parameters"), hence at most 2 ms.
+  e.timestep = r.number("timestep", e.timestep, Range::open_closed(0, 0.002),
+                        "MuJoCo: physics step [s] (at most half the tyre contact's 4 ms time constant)");
   e.settle = r.number("settle", e.settle, Range::closed(0, 10), "MuJoCo: settling on the wheels before t = 0 [s]");
   e.lift_angle = r.number("lift_angle", e.lift_angle, Range::open_closed(0, 0.35),
                           "MuJoCo: a of the +a, -2a, +a lift pattern [rad]");

@@ -1,11 +1,19 @@
-"""Synthetic calibration recordings, written independently of the C++ code (NumPy kinematics), and tests that the
-generator and the readers agree.
+"""Synthetic calibration takes with a known truth, written independently of the C++ code (NumPy kinematics).
+
+This module is a test oracle, and the one place in the package where NumPy redoes the core's geometry on purpose:
+a take generated with the core's own kinematics could not catch an error in them. ``tests/test_synthetic_take.py``
+checks the two against each other.
+
+    from snakecpp.testing.synthetic_take import Truth, make_recording, write_config
+    take, joints = make_recording(folder, Truth(), seed=1, duration=30.0)
+    config = write_config(folder / "robot.toml", Truth())
+    # snakecpp calibrate --config robot.toml --mocap take.csv --joints joints.csv --out cal/
 
 ``make_recording`` writes a Motive CSV export (format 1.25 with the Parent row, or 1.23; Y-up or Z-up; metres or
 millimetres; extra rigid body and marker columns as Motive writes them) and a joint log (t, joint_1..joint_{2n-1})
 for a slow serpenoid with a moving head, with the noise of the calibration issue: 1 mm and 0.1 deg on the mocap,
 joint readings quantised to 2 pi / 4096, 2 % of frames with a body occluded, mocap at 120 Hz, joints at 50 Hz.
-Also used by bench/bench_calib.py.
+Used by the calibration tests and by bench/bench_calib.py.
 """
 from __future__ import annotations
 
@@ -169,38 +177,16 @@ def write_config(path: Path, truth: Truth = Truth(), extra: str = "", head_name:
     return path
 
 
-# ---------------------------------------------------------------------------------------------------------------
-# Tests of the generator against the readers and the core's kinematics.
-
-
-def test_numpy_kinematics_matches_the_core():
-    import snakecpp as sc
-
-    truth = Truth()
-    phi = true_phi(truth.n, np.array([0.0, 3.3, 17.0]))
-    ours = tail_wheel(truth.link_length, phi)
-    m = sc.PlanarModel(truth.n, truth.link_length)
-    for k in range(len(phi)):
-        np.testing.assert_allclose(m.point_pose([0, 0, 0], phi[k], truth.n - 1), ours[k], atol=1e-12)
-
-
-def test_reader_recovers_the_generated_poses(tmp_path):
-    from snakecpp import _core
-
-    truth = Truth()
-    take, joints = make_recording(tmp_path, truth, seed=5, duration=5)
-    d = _core.calib.read_motive_csv(str(take), "y", "snake_head", "snake_tail")
-    assert d["format_version"] == "1.25"
-    assert d["rigid_bodies"] == ["snake_head", "snake_tail"]
-    t = np.asarray(d["time"])
-    assert len(t) == 600
-    hb = compose(true_head(t), np.array(truth.head_body)[None, :].repeat(len(t), 0))
-    v = np.asarray(d["head"]["valid"])
-    assert 0.97 * len(t) < v.sum() < len(t)
-    err = np.asarray(d["head"]["x"])[v] - hb[v, 0]
-    assert 0.7e-3 < err.std() < 1.3e-3  # the 1 mm noise, in metres after the millimetre conversion
-    yaw_err = (np.asarray(d["head"]["yaw"])[v] - hb[v, 2] + np.pi) % (2 * np.pi) - np.pi
-    assert math.radians(0.07) < yaw_err.std() < math.radians(0.13)
-    log = _core.calib.read_joint_log(str(joints), truth.n)
-    assert log["layout"] == "joint"
-    assert np.asarray(log["yaw"]).shape == (249, truth.n)
+def z_scores(cal: dict, truth: Truth) -> dict[str, float]:
+    """(estimate - truth) / sigma of every calibrated parameter with sigma > 0."""
+    z = {}
+    pairs = [("link_length", cal["link_length"], truth.link_length, cal["link_length_sigma"])]
+    for i in range(truth.n):
+        pairs.append((f"yaw_offsets[{i}]", cal["yaw_offsets"][i], truth.yaw_offsets[i], cal["yaw_offsets_sigma"][i]))
+    for name in ("head_body", "tail_body"):
+        for i in range(3):
+            pairs.append((f"{name}[{i}]", cal[name][i], getattr(truth, name)[i], cal[name + "_sigma"][i]))
+    for name, est, tru, sd in pairs:
+        if sd > 0:
+            z[name] = (est - tru) / sd
+    return z
