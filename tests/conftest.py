@@ -20,3 +20,17 @@ def paper_phi() -> np.ndarray:
 @pytest.fixture
 def paper_head() -> np.ndarray:
     return np.array([0.0, 0.0, math.pi])
+
+
+def installed_program(name: str) -> str:
+    """Path of a program that `pip install .` installs (next to the interpreter, or on PATH)."""
+    import shutil
+    import sys
+
+    here = Path(sys.executable).parent / name
+    if here.exists():
+        return str(here)
+    found = shutil.which(name)
+    if not found:
+        raise RuntimeError(f"{name} is not installed (pip install . puts it next to python)")
+    return found

@@ -53,6 +53,29 @@ def test_shell_blocks_run(page, code, tmp_path):
     assert r.returncode == 0, f"{page.name}:\n{code}\n--- stderr ---\n{r.stderr[-3000:]}"
 
 
+#: How a user's program builds against the header-only core: the include folder, Eigen and toml++ (system packages,
+#: as third_party/cmake/SnakecppDependencies.cmake finds them), threads for the pty emulator.
+CXX_FLAGS = ["-std=c++17", "-O1", f"-I{ROOT / 'cpp' / 'include'}", "-I/usr/include/eigen3", "-pthread"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("page, code", list(blocks("cpp")))
+def test_cpp_blocks_compile_and_run(page, code, tmp_path):
+    """A block with main() is a program: it compiles and exits with 0. Any other block compiles as a translation
+    unit (fragments belong in ```text)."""
+    src = tmp_path / "block.cpp"
+    src.write_text(code)
+    program = "int main(" in code
+    out = tmp_path / ("block" if program else "block.o")
+    cmd = ["c++", *CXX_FLAGS, str(src), "-o", str(out)] if program else ["c++", *CXX_FLAGS, "-c", str(src), "-o",
+                                                                            str(out)]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, f"{page.name}:\n{code}\n--- compiler ---\n{r.stderr[-3000:]}"
+    if program:
+        r = subprocess.run([str(out)], capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, f"{page.name}: the program exited with {r.returncode}\n{r.stdout[-2000:]}{r.stderr[-2000:]}"
+
+
 @pytest.mark.parametrize("page, code", list(blocks("toml")))
 def test_toml_blocks_are_configs(page, code):
     sc.parse_config(code, str(page))  # ValueError names the key that the schema does not know

@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
     }
     auto value = [&](std::string& dst) {
       if (i + 1 >= argc) {
-        std::cerr << "snake-calibrate: " << a << " needs a value\n";
+        std::cerr << "snake-calibrate: error: " << a << " needs a value\n";
         usage(std::cerr);
         std::exit(2);
       }
@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
     else if (a == "--out") value(out);
     else if (a == "--residuals") value(residuals);
     else {
-      std::cerr << "snake-calibrate: unknown argument " << a << "\n";
+      std::cerr << "snake-calibrate: error: unknown argument " << a << "\n";
       usage(std::cerr);
       return 2;
     }
@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   for (const auto& [v, name] : {std::pair{config, "--config"}, {mocap, "--mocap"}, {joints, "--joints"},
                                 {out, "--out"}})
     if (v.empty()) {
-      std::cerr << "snake-calibrate: " << name << " is required\n";
+      std::cerr << "snake-calibrate: error: " << name << " is required\n";
       usage(std::cerr);
       return 2;
     }
@@ -65,16 +65,16 @@ int main(int argc, char** argv) {
     const auto cfg = config::load_file(config);
     r = calib::run_calibration(cfg, mocap, joints);
   } catch (const std::invalid_argument& e) {  // ConfigError, CsvError, CalibrationError
-    std::cerr << "snake-calibrate: " << e.what() << "\n";
+    std::cerr << "snake-calibrate: error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "snake-calibrate: " << e.what() << "\n";
+    std::cerr << "snake-calibrate: error: " << e.what() << "\n";
     return 1;
   }
   {
     std::ofstream f(out);
     if (!f) {
-      std::cerr << "snake-calibrate: cannot write " << out << "\n";
+      std::cerr << "snake-calibrate: error: cannot write " << out << "\n";
       return 2;
     }
     calib::write_calibration_toml(f, r, "snake-calibrate --mocap " + mocap + " --joints " + joints);
@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
   if (!residuals.empty()) {
     std::ofstream f(residuals);
     if (!f) {
-      std::cerr << "snake-calibrate: cannot write " << residuals << "\n";
+      std::cerr << "snake-calibrate: error: cannot write " << residuals << "\n";
       return 2;
     }
     f << "t,initial_x,initial_y,initial_yaw,final_x,final_y,final_yaw\n";

@@ -87,13 +87,13 @@ def run(args: argparse.Namespace) -> int:
     try:
         result = run_calibration(args.config, args.mocap, args.joints)
     except (ValueError, OSError) as e:
-        print(f"snakecpp calibrate: {e}", file=sys.stderr)
+        print(f"snakecpp calibrate: error: {e}", file=sys.stderr)
         return 2
     out = Path(args.out)
     try:
         out.write_text(result["toml"])
     except OSError as e:
-        print(f"snakecpp calibrate: cannot write {out}: {e}", file=sys.stderr)
+        print(f"snakecpp calibrate: error: cannot write {out}: {e}", file=sys.stderr)
         return 2
     for w in result["warnings"]:
         print(f"snakecpp calibrate: warning: {w}", file=sys.stderr)
