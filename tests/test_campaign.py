@@ -60,6 +60,17 @@ def stable(metrics: dict) -> dict:
     return {k: v for k, v in metrics.items() if k not in ("wall_time", "config")}
 
 
+def sigkill_after_records(proc: subprocess.Popen, runs: Path, n: int, timeout: float = 120) -> None:
+    """SIGKILLs the campaign driver as soon as `runs` holds `n` records (or when it exits or times out)."""
+    deadline = time.time() + timeout
+    while time.time() < deadline and proc.poll() is None:
+        if runs.is_file() and runs.read_bytes().count(b"\n") >= n:
+            break
+        time.sleep(0.01)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+
+
 def spec_text(body: str, configs: str = f'["{TRACKING}"]') -> str:
     return f"[campaign]\nconfigs = {configs}\n{body}"
 
@@ -250,13 +261,7 @@ def test_sigkill_then_resume_runs_every_missing_run_exactly_once(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "snakecpp", "campaign", "run", str(spec), "--out", str(out),
                              "--workers", "2"], env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     runs = out / "runs.jsonl"
-    deadline = time.time() + 120
-    while time.time() < deadline and proc.poll() is None:
-        if runs.is_file() and runs.read_bytes().count(b"\n") >= 2:
-            break
-        time.sleep(0.01)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
+    sigkill_after_records(proc, runs, 2)
     first = runs.read_bytes()
     n_first = first.count(b"\n")
     assert 2 <= n_first < 10, "the kill should land mid-campaign"
@@ -393,13 +398,7 @@ def test_tune_killed_mid_trial_resumes_without_running_a_run_twice(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "snakecpp", "tune", str(spec), "--out", str(out), "--workers",
                              "1"], env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     runs = out / "runs.jsonl"
-    deadline = time.time() + 120
-    while time.time() < deadline and proc.poll() is None:
-        if runs.is_file() and runs.read_bytes().count(b"\n") >= 2:
-            break
-        time.sleep(0.01)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
+    sigkill_after_records(proc, runs, 2)
     assert 2 <= len(records(out)) < 4, "the kill should land inside the first trial"
     r = cli("tune", str(spec), "--out", str(out), "--workers", "2")
     assert r.returncode == 0, r.stderr

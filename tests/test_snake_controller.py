@@ -19,23 +19,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-EXAMPLES = ROOT / "examples"
+from conftest import EXAMPLES, installed_program
 
 #: Exit codes of snake-controller (docs/firmware.md, "Exit codes").
 EXIT = {"finished": 0, "usage": 2, "start_refused": 3, "bus_fault": 4, "servo_lost": 5, "hardware_error": 6,
         "missed_deadlines": 7, "stale_pose": 8, "joint_limit": 9, "sigint": 130, "sigterm": 143}
 
 
-def binary(name: str) -> str:
-    """Path of an installed program (next to the interpreter, or on PATH)."""
-    here = Path(sys.executable).parent / name
-    if here.exists():
-        return str(here)
-    found = shutil.which(name)
-    if not found:
-        raise RuntimeError(f"{name} is not installed (pip install . puts it next to python)")
-    return found
+binary = installed_program  # the installed snake-controller (test_mocap_udp.py imports it from here)
 
 
 def paper_config(tmp: Path, name: str = "cfg.toml", duration: float | None = None, extra: str = "") -> Path:

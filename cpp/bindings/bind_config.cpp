@@ -45,6 +45,29 @@ void bind_config(py::module_& m) {
       .def_readonly("limit_margin", &ControllerGains::limit_margin)
       .def_readonly("limit_gain", &ControllerGains::limit_gain);
 
+  // The 3D gains live in snakecpp._core.spatial with the rest of the 3D model, but are bound here, before
+  // [control] which holds them: a signature can only name a type bound before it.
+  {
+    using snakecpp::spatial::SpatialGains;
+    py::module_ spatial_module = m.attr("spatial");
+    py::class_<SpatialGains>(spatial_module, "SpatialGains", "Gains of eq. (9)-(20) for the 3D model.")
+        .def(py::init<>())
+        .def_property(
+            "Kp", [](const SpatialGains& g) { return Eigen::VectorXd(g.Kp); },
+            [](SpatialGains& g, py::handle v) { g.Kp = to_vector<Vector12<double>>(v, "Kp", 12); })
+        .def_readwrite("kv", &SpatialGains::kv)
+        .def_property(
+            "ku", [](const SpatialGains& g) { return Eigen::Vector3d(g.ku); },
+            [](SpatialGains& g, py::handle v) { g.ku = to_vector<Vector3<double>>(v, "ku", 3); })
+        .def_property(
+            "km", [](const SpatialGains& g) { return Eigen::Vector2d(g.km); },
+            [](SpatialGains& g, py::handle v) { g.km = to_vector<Vector2<double>>(v, "km", 2); })
+        .def_readwrite("c_phi", &SpatialGains::c_phi)
+        .def_readwrite("u_lim", &SpatialGains::u_lim)
+        .def_readwrite("fd_step", &SpatialGains::fd_step)
+        .def("validate", &SpatialGains::validate);
+  }
+
   py::class_<Robot>(m, "RobotSection", "[robot]")
       .def_readonly("n", &Robot::n)
       .def_readonly("link_length", &Robot::link_length)

@@ -18,7 +18,7 @@ JointVector<double> vj(py::handle h, const char* name, int n_j) { return to_vect
 }  // namespace
 
 void bind_spatial(py::module_& parent) {
-  py::module_ m = parent.def_submodule("spatial", "The 3D head-and-tail model of the appendix (eqs. 22-25).");
+  py::module_ m = parent.attr("spatial");  // created in module.cpp
 
   py::class_<SpatialModeld>(m, "SpatialModel",
                             "3D model: n wheels, link length l, n_h pitch joints raising the head, n_t the tail.")
@@ -118,22 +118,9 @@ void bind_spatial(py::module_& parent) {
       py::arg("model"), py::arg("n_g") = 4, py::arg("n_l") = 4, py::arg("n_c") = 2, py::arg("pin_ends") = true,
       "Candidate modes over the grounded middle: bool (count, n), true = grounded.");
 
-  py::class_<SpatialGains>(m, "SpatialGains", "Gains of eq. (9)-(20) for the 3D model.")
-      .def(py::init<>())
-      .def_property(
-          "Kp", [](const SpatialGains& g) { return Eigen::VectorXd(g.Kp); },
-          [](SpatialGains& g, py::handle v) { g.Kp = v12(v, "Kp"); })
-      .def_readwrite("kv", &SpatialGains::kv)
-      .def_property(
-          "ku", [](const SpatialGains& g) { return Eigen::Vector3d(g.ku); },
-          [](SpatialGains& g, py::handle v) { g.ku = to_vector<Vector3<double>>(v, "ku", 3); })
-      .def_property(
-          "km", [](const SpatialGains& g) { return Eigen::Vector2d(g.km); },
-          [](SpatialGains& g, py::handle v) { g.km = to_vector<Vector2<double>>(v, "km", 2); })
-      .def_readwrite("c_phi", &SpatialGains::c_phi)
-      .def_readwrite("u_lim", &SpatialGains::u_lim)
-      .def_readwrite("fd_step", &SpatialGains::fd_step)
-      .def("validate", &SpatialGains::validate);
+  // SpatialGains is bound with the config's sections (bind_config.cpp), which hold it; ControlInput before the
+  // controller that returns it, so that both signatures name Python types (the generated stubs need that).
+  bind_control_input<12>(m, "ControlInput");
 
   py::class_<SpatialController>(m, "SpatialController", "The controller of eq. (9) on the 3D model.")
       .def(py::init<const SpatialModeld&, const SpatialGains&>(), py::arg("model"), py::arg("gains"))
@@ -207,7 +194,6 @@ void bind_spatial(py::module_& parent) {
       [](const Eigen::Matrix3d& R) { return Eigen::Vector3d(rotation_to_rpy(Matrix3<double>(R))); },
       py::arg("R"), "(roll, pitch, yaw) of a rotation matrix (math/rpy.hpp).");
 
-  bind_control_input<12>(m, "ControlInput");
   bind_step_record<12>(m, "StepRecord");
   bind_loop<SpatialModeld>(m, "3D");
 }

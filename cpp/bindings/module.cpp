@@ -14,6 +14,8 @@ void bind_spatial(pybind11::module_& m);
 PYBIND11_MODULE(_core, m) {
   m.doc() = "snakecpp C++ core: planar and 3D models, modes, controller, loop, engines, config, Dynamixel, calibration";
   m.attr("__version__") = SNAKECPP_VERSION;
+  // Created first: bind_config binds the 3D gains into it (they are a [control] member), bind_spatial the rest.
+  m.def_submodule("spatial", "The 3D head-and-tail model of the appendix (eqs. 22-25).");
   snakecpp::python::bind_model(m);
   snakecpp::python::bind_config(m);
   snakecpp::python::bind_control(m);

@@ -14,15 +14,7 @@ import json
 import sys
 from pathlib import Path
 
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"{v} must be >= 0")
-    return v
+from .argtypes import integer
 
 
 def _is_handcart_run(run_dir) -> bool:
@@ -56,11 +48,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--labels", nargs="*", help="one label per run")
 
     s = sub.add_parser("candidates", help="count the mode candidates of conditions (i), (ii'), (iii)")
-    s.add_argument("--n", type=_positive_int, default=9)
+    s.add_argument("--n", type=integer(0), default=9)
     s.add_argument("--wheel", type=int, default=-1, help="0-based; -1 = the tail")
-    s.add_argument("--n-g", type=_positive_int, default=4)
-    s.add_argument("--n-l", type=_positive_int, default=4)
-    s.add_argument("--n-c", type=_positive_int, default=2)
+    s.add_argument("--n-g", type=integer(0), default=4)
+    s.add_argument("--n-l", type=integer(0), default=4)
+    s.add_argument("--n-c", type=integer(0), default=2)
     s.add_argument("--head-link-in-run", action="store_true",
                    help="(iii) counts the wheel-less head link in a lifted run at the head end (the paper's 66)")
 

@@ -17,23 +17,14 @@ import argparse
 import sys
 from typing import Any
 
+from ..argtypes import integer
 from .spec import PERTURBATIONS, SpecError, load_spec, parse_spec  # noqa: F401
 
 __all__ = ["add_parser", "PERTURBATIONS", "SpecError", "load_spec", "parse_spec"]
 
 
-def _workers(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"{v}: need >= 1")
-    return v
-
-
 def _execution_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--workers", type=_workers, default=None, help="local processes (default: all cores; not with "
+    p.add_argument("--workers", type=integer(1), default=None, help="local processes (default: all cores; not with "
                    "--ray)")
     p.add_argument("--ray", metavar="ADDRESS", default=None,
                    help="run on an existing Ray cluster: host:port of its head, or auto")
@@ -126,7 +117,7 @@ def add_parser(subparsers: Any) -> None:
                               description="An Optuna study over the spec's [search] ranges; each trial runs "
                                           "[tune] seeds_per_trial seeds. Run it again to continue.")
     t.add_argument("spec")
-    t.add_argument("--trials", type=_workers, default=None, help="trial budget (default: [tune] trials)")
+    t.add_argument("--trials", type=integer(1), default=None, help="trial budget (default: [tune] trials)")
     t.add_argument("--out", required=True, help="folder (study.db, runs.jsonl, best.toml, trials.md)")
     _execution_args(t)
     t.set_defaults(func=_dispatch, campaign_func=_tune)

@@ -31,6 +31,7 @@
 #include <string>
 
 #include "snakecpp/math/types.hpp"
+#include "snakecpp/math/chain_dimensions.hpp"
 
 namespace snakecpp {
 
@@ -48,12 +49,7 @@ class PlanarModel {
   /// A robot with `n` wheels (4 <= n <= kMaxWheels) and 2n links of length `link_length` (> 0).
   /// \throws std::invalid_argument naming the argument and its allowed range.
   PlanarModel(int n, Scalar link_length) : n_(n), l_(link_length) {
-    if (n < 4 || n > kMaxWheels)
-      throw std::invalid_argument("n = " + std::to_string(n) + " is out of range: need 4 <= n <= " +
-                                  std::to_string(kMaxWheels));
-    using std::isfinite;
-    if (!(link_length > Scalar(0)) || !isfinite(link_length))
-      throw std::invalid_argument("link_length must be finite and > 0");
+    check_chain_dimensions(n, link_length);
   }
 
   /// Converts a model to another scalar type (e.g. double -> ceres::Jet).

@@ -65,6 +65,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "snakecpp/math/chain_dimensions.hpp"
 #include "snakecpp/math/angles.hpp"
 #include "snakecpp/math/rpy.hpp"
 #include "snakecpp/spatial/types.hpp"
@@ -95,12 +96,7 @@ class SpatialModel {
   /// A robot with n wheels (4..kMaxWheels), link length l (> 0), n_h pitch joints raising the head and n_t raising
   /// the tail; the grounded middle must keep at least 3 wheels. \throws std::invalid_argument naming the argument.
   SpatialModel(int n, Scalar link_length, int n_h, int n_t) : n_(n), l_(link_length), n_h_(n_h), n_t_(n_t) {
-    if (n < 4 || n > kMaxWheels)
-      throw std::invalid_argument("n = " + std::to_string(n) + " is out of range: need 4 <= n <= " +
-                                  std::to_string(kMaxWheels));
-    using std::isfinite;
-    if (!(link_length > Scalar(0)) || !isfinite(link_length))
-      throw std::invalid_argument("link_length must be finite and > 0");
+    check_chain_dimensions(n, link_length);
     if (n_h < 0 || n_h > n - 1) throw std::invalid_argument("n_h = " + std::to_string(n_h) + " is out of range: need 0 <= n_h <= n - 1");
     if (n_t < 0 || n_t > n - 1) throw std::invalid_argument("n_t = " + std::to_string(n_t) + " is out of range: need 0 <= n_t <= n - 1");
     g0_ = n_h > 0 ? n_h - 1 : 0;
