@@ -99,7 +99,7 @@ def test_heading_reading_hard_limits_hold(tmp_path):
 def test_section_v_rotated_by_pi_is_the_same_experiment(tmp_path):
     """The model is invariant under planar rotations: Section V turned by pi about the origin (positions negated,
     angles + pi) gives the same errors and joint angles. This is why examples/caging.toml may keep p_h(0) = [0, 0, pi]
-    as a heading: under the tail-ward reading the paper's caging run is that run rotated by pi (README, 'Choices')."""
+    as a heading: under the tail-ward reading the paper's caging run is that run rotated by pi (docs/conventions.md)."""
     rotated = tmp_path / "rotated.toml"
     rotated.write_text(f'include = ["{EXAMPLES / "tracking_paper.toml"}"]\n[initial]\nhead = [0.0, 0.0, {math.pi!r}]\n'
                        f"[target]\nw_e = [0.4, 0.4, {math.pi / 2!r}, 0.8, 0.4, {-math.pi / 2!r}]\n")

@@ -301,7 +301,7 @@ class TwoPointController {
 
   /// eta += weight * d det(At^T At) / dphi = weight <W, dA_sigma/dphi_m> with W = 2 A_sigma adj(S) (S_, adjS_ of
   /// subtask_cost_of_At), contracted with the (sparse) derivatives of the grounded rows of eq. (2) (as in
-  /// planar_model.hpp, fill_two_point_derivatives), in O(n_sigma n). The cosines and sines are trig_'s, the ones
+  /// planar/model.hpp, fill_two_point_derivatives), in O(n_sigma n). The cosines and sines are trig_'s, the ones
   /// the model built At_ from.
   void add_det_gram_gradient(const Grounded& grounded, double weight) {
     const int n = model_.n();

@@ -10,8 +10,8 @@
 ///
 /// With u held, the joints move linearly in time (joints(tau) = joints + tau u), so they need no RK4 stages of
 /// their own: only the head pose, whose rate depends on the joints, is integrated, with the joints evaluated at the
-/// stage times 0, h/2, h/2, h. The planar simulator (kinematic_simulator.hpp, head = (x, y, theta)) and the 3D one
-/// (spatial/spatial_simulator.hpp, head = 6-DOF pose) share this step; each supplies its own rate.
+/// stage times 0, h/2, h/2, h. The planar simulator (planar/simulator.hpp, head = (x, y, theta)) and the 3D one
+/// (spatial/simulator.hpp, head = 6-DOF pose) share this step; each supplies its own rate.
 #include <algorithm>
 
 namespace snakecpp {

@@ -4,15 +4,15 @@
 ///
 /// Tutorial
 /// --------
-///     SimulatedPoseSource src(cfg, mocap_cfg);      // firmware/simulated_pose.hpp, the embedded default
+///     SimulatedPoseSource src(cfg, mocap_cfg);      // mocap/simulated_pose.hpp, the embedded default
 ///     src.start(initial_phi, now);
 ///     // each cycle, after the joints were read:
 ///     src.observe_joints(phi_measured, now);
 ///     const PoseSample& p = src.latest();          // p.head, p.stamp
 ///     if (now - p.stamp > timeout) ...             // stale: the loop stops (exit 8)
 ///
-/// Sources: `SimulatedPoseSource` (firmware/simulated_pose.hpp, [mocap] source = "simulated", the embedded
-/// default) and `UdpPoseSource` (firmware/udp_pose.hpp, source = "udp"): a motion-capture client as in the
+/// Sources: `SimulatedPoseSource` (mocap/simulated_pose.hpp, [mocap] source = "simulated", the embedded
+/// default) and `UdpPoseSource` (mocap/udp_pose.hpp, source = "udp"): a motion-capture client as in the
 /// paper's Section V ("the latest captured values are used in the controller"): a receive thread keeps the
 /// newest head pose of a datagram stream; `observe_joints` takes it; `latest` returns it.
 ///

@@ -1,7 +1,7 @@
 #pragma once
 /// \file spatial/modes.hpp
 /// Mode candidates of the 3D model: which wheels of the grounded middle touch the ground (Section IV-C applied to
-/// the middle g0..g1 of spatial_model.hpp).
+/// the middle g0..g1 of spatial/model.hpp).
 ///
 /// Tutorial
 /// --------

@@ -34,7 +34,7 @@ namespace snakecpp::spatial {
 /// The configuration q = (p_bar_h, phi_bar) of the 3D model.
 struct SpatialState {
   Vector6<double> head;         ///< p_bar_h = (x, y, z, roll, pitch, yaw) of the head tip and head link
-  JointVector<double> phi_bar;  ///< yaw joints, then the raised pitch joints (spatial_model.hpp)
+  JointVector<double> phi_bar;  ///< yaw joints, then the raised pitch joints (spatial/model.hpp)
 };
 
 class SpatialSimulator {
