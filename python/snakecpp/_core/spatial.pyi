@@ -1,0 +1,434 @@
+"""
+The 3D head-and-tail model of the appendix (eqs. 22-25).
+"""
+from __future__ import annotations
+import numpy
+import numpy.typing
+import snakecpp._core
+import typing
+__all__: list[str] = ['ControlInput', 'ControlLoop', 'Engine', 'KinematicEngine', 'SpatialController', 'SpatialGains', 'SpatialModel', 'SpatialSimulator', 'StepRecord', 'Target', 'candidate_modes', 'log_columns', 'rotation', 'rpy', 'run_experiment']
+class SpatialGains:
+    """
+    Gains of eq. (9)-(20) for the 3D model.
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def Kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @Kp.setter
+    def Kp(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def c_phi(self) -> float:
+        ...
+    @c_phi.setter
+    def c_phi(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fd_step(self) -> float:
+        ...
+    @fd_step.setter
+    def fd_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def km(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @km.setter
+    def km(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def ku(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @ku.setter
+    def ku(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kv(self) -> float:
+        ...
+    @kv.setter
+    def kv(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def u_lim(self) -> float:
+        ...
+    @u_lim.setter
+    def u_lim(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class SpatialModel:
+    """
+    3D model: n wheels, link length l, n_h pitch joints raising the head, n_t the tail.
+    """
+    def __init__(self, n: typing.SupportsInt | typing.SupportsIndex, link_length: typing.SupportsFloat | typing.SupportsIndex, n_h: typing.SupportsInt | typing.SupportsIndex, n_t: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def body_points(self, head: typing.Any, phi_bar: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (2n + 1, 3) head tip, joints, tail end.
+        """
+    def floor_violation(self, head: typing.Any, phi_bar: typing.Any) -> float:
+        """
+        |z| of wheel g0 + |roll| + |pitch| of the middle.
+        """
+    def head_constraints(self, head: typing.Any, phi_bar: typing.Any, grounded: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]]:
+        """
+        (A', B') of eq. (22).
+        """
+    def middle_pose(self, head: typing.Any, phi_bar: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        (x, y, yaw) of wheel g0 and the middle.
+        """
+    def pitch_column(self, i: typing.SupportsInt | typing.SupportsIndex) -> int:
+        """
+        Column of pitch joint i (0-based) in phi_bar, -1 if held at 0.
+        """
+    def place(self, middle: typing.Any, phi_bar: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Head pose with the middle flat at (x, y, yaw).
+        """
+    def project(self, head: typing.Any, phi_bar: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The nearest head pose with the middle on the floor.
+        """
+    def regulated(self, head: typing.Any, phi_bar: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        w_bar = (head pose, tail pose), 12 values.
+        """
+    def tail_jacobians(self, head: typing.Any, phi_bar: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]]:
+        """
+        (J1', J2') of eq. (23).
+        """
+    def tail_pose(self, head: typing.Any, phi_bar: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Tail pose (x, y, z, roll, pitch, yaw).
+        """
+    def two_point_matrices(self, head: typing.Any, phi_bar: typing.Any, grounded: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]]:
+        """
+        (A_bar, B_bar) of eq. (25).
+        """
+    def wheel_positions(self, head: typing.Any, phi_bar: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (n, 3) axle centres.
+        """
+    @property
+    def first_ground_wheel(self) -> int:
+        ...
+    @property
+    def last_ground_wheel(self) -> int:
+        ...
+    @property
+    def link_length(self) -> float:
+        ...
+    @property
+    def n(self) -> int:
+        ...
+    @property
+    def n_h(self) -> int:
+        ...
+    @property
+    def n_j(self) -> int:
+        ...
+    @property
+    def n_s(self) -> int:
+        ...
+    @property
+    def n_t(self) -> int:
+        ...
+class ControlInput:
+    """
+    One evaluation of the controller: eq. (9) with the input constraint (20).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def V_m(self) -> float:
+        """
+        mode cost of eq. (17) of the mode
+        """
+    @property
+    def V_u(self) -> float:
+        """
+        subtask cost of eq. (12)
+        """
+    @property
+    def active_limits(self) -> int:
+        """
+        redundancy = clamped: joint bounds active in the QP
+        """
+    @property
+    def error(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        w_d - w, angles wrapped (6 planar, 12 in 3D)
+        """
+    @property
+    def s_min_A(self) -> float:
+        """
+        smallest singular value of At (NaN unless k_m1 > 0, planar)
+        """
+    @property
+    def s_min_B(self) -> float:
+        """
+        smallest singular value of Bt
+        """
+    @property
+    def status(self) -> str:
+        """
+        ok, input_limit, singular, non_finite or limited
+        """
+    @property
+    def stopped(self) -> bool:
+        """
+        u was zeroed (by eq. 20, singularity or a non-finite value)
+        """
+    @property
+    def u(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        joint input to send [rad/s]: zero when stopped, never NaN
+        """
+    @property
+    def u_raw(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        eq. (9) before the input constraint [rad/s]
+        """
+class SpatialController:
+    """
+    The controller of eq. (9) on the 3D model.
+    """
+    def __init__(self, model: SpatialModel, gains: SpatialGains) -> None:
+        ...
+    def input(self, head: typing.Any, phi_bar: typing.Any, grounded: typing.Any, w_d: typing.Any, w_d_dot: typing.Any) -> ControlInput:
+        """
+        Eq. (9) with (20) on the 3D model: head (x, y, z, roll, pitch, yaw) [m, rad], phi_bar (n_j,) [rad], grounded bool (n,), w_d and w_d_dot the 12 values of eq. (24). Returns a spatial.ControlInput.
+        """
+    def mode_cost(self, head: typing.Any, phi_bar: typing.Any, grounded: typing.Any) -> float:
+        """
+        V_m of eq. (17).
+        """
+    def select_mode(self, head: typing.Any, phi_bar: typing.Any, modes: typing.Any) -> tuple[int, float]:
+        """
+        (index, V_m) of the best mode.
+        """
+    def subtask_cost(self, head: typing.Any, phi_bar: typing.Any, grounded: typing.Any) -> tuple[float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+        """
+        (V_u, eta) of eq. (12).
+        """
+class SpatialSimulator:
+    """
+    RK4 kinematic simulator of the 3D model.
+    """
+    def __init__(self, model: SpatialModel, substeps: typing.SupportsInt | typing.SupportsIndex = 4, project: bool = True) -> None:
+        ...
+    def step(self, head: typing.Any, phi_bar: typing.Any, u: typing.Any, grounded: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float]:
+        """
+        (head, phi_bar, slip) after dt with u held.
+        """
+    @property
+    def max_drift(self) -> float:
+        ...
+class Target:
+    """
+    The 3D target of eq. (25): twelve entries, angles along the shorter way.
+    """
+    def at(self, t: typing.SupportsFloat | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+        """
+        (w_bar_d, w_bar_d_dot) at time t [s].
+        """
+    @property
+    def end_time(self) -> float:
+        """
+        the last knot's time [s]
+        """
+class StepRecord:
+    """
+    One control step: one row of log.csv (docs/logs.md).
+    """
+    @property
+    def J(self) -> float:
+        """
+        eq. (19) of the mode when it was selected
+        """
+    @property
+    def V_m(self) -> float:
+        """
+        eq. (17) of the mode now
+        """
+    @property
+    def V_u(self) -> float:
+        """
+        eq. (12)
+        """
+    @property
+    def candidates_ok(self) -> int:
+        """
+        candidates that passed the mode filter at the last selection
+        """
+    @property
+    def error(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        w_d - w, angles wrapped
+        """
+    @property
+    def grounded(self) -> numpy.typing.NDArray[numpy.bool]:
+        """
+        the mode's grounded wheels: bool (n,), true = grounded, head to tail
+        """
+    @property
+    def mode(self) -> int:
+        """
+        index of the mode in the candidate list
+        """
+    @property
+    def phi(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        measured joint angles [rad] (3D: phi_bar)
+        """
+    @property
+    def selected(self) -> bool:
+        """
+        a mode selection ran at this step
+        """
+    @property
+    def slip(self) -> float:
+        """
+        largest grounded-wheel side slip over the step [m/s] (set by the engine)
+        """
+    @property
+    def status(self) -> str:
+        """
+        why
+        """
+    @property
+    def step(self) -> int:
+        """
+        step index k
+        """
+    @property
+    def stopped(self) -> bool:
+        """
+        u was zeroed
+        """
+    @property
+    def t(self) -> float:
+        """
+        time k dt [s]
+        """
+    @property
+    def u(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        joint input sent [rad/s]
+        """
+    @property
+    def w(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        measured regulated variables (head, second point), angles wrapped
+        """
+    @property
+    def w_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        target, angles wrapped
+        """
+class ControlLoop:
+    """
+    The control loop of the 3D model (control/loop.hpp): mode selection every t_sigma (eqs. 17-19) among the candidates the mode filter allows, eq. (9) with (20) every dt, the rule on a stop, one StepRecord per step.
+    """
+    def __init__(self, config: snakecpp._core.Config) -> None:
+        ...
+    def initial_state(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+        """
+        (head, joints): the state the target starts from
+        """
+    def reset(self) -> None:
+        """
+        restart at step 0 (the next step selects a mode)
+        """
+    def step(self, head: typing.Any, joints: typing.Any, point: typing.Any = None) -> StepRecord:
+        """
+        One control step from the measured head pose and joint angles (and, optionally, the measured pose of the second control point); returns the StepRecord.
+        """
+    @property
+    def model(self) -> SpatialModel:
+        ...
+    @property
+    def modes(self) -> numpy.typing.NDArray[numpy.bool]:
+        """
+        the candidates: bool (count, n), true = grounded
+        """
+    @property
+    def steps_per_mode(self) -> int:
+        """
+        round(t_sigma / dt)
+        """
+    @property
+    def support_fallbacks(self) -> int:
+        """
+        selections at which no candidate passed the support condition
+        """
+    @property
+    def support_filtered_out(self) -> int:
+        """
+        candidates left out by the support condition, summed over the selections
+        """
+    @property
+    def target(self) -> Target:
+        ...
+    @property
+    def wheel(self) -> int:
+        """
+        wheel of the second control point (0-based)
+        """
+class Engine:
+    """
+    Base of an engine written in Python: override measure() -> (head, joints), apply(u, grounded, dt) -> slip [m/s], and optionally extra_columns() -> [names], extras() -> [values], measures_point(), measure_point().
+    """
+    def __init__(self, wheels: typing.SupportsInt | typing.SupportsIndex) -> None:
+        """
+        wheels: the robot's wheel count (grounded masks have this size)
+        """
+    def extra_columns(self) -> list[str]:
+        ...
+class KinematicEngine(Engine):
+    """
+    The embedded default: the kinematic simulator with the [mocap] and [engine] imperfections of the config ([mocap] noise_position, noise_yaw, latency, seed; [engine] link_length_error).
+    """
+    def __init__(self, loop: ControlLoop, config: snakecpp._core.Config) -> None:
+        ...
+    def apply(self, u: typing.Any, grounded: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Moves the simulated robot for dt [s] with u [rad/s] held in mode `grounded`; returns the slip [m/s].
+        """
+    def extras(self) -> list[float]:
+        """
+        The extra columns' values of the last measured state (planar: x_com, y_com).
+        """
+    def measure(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+        ...
+    def state(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+        """
+        (head, joints) of the simulated robot (the truth, without the mocap's noise)
+        """
+    @property
+    def max_drift(self) -> float:
+        """
+        3D: the largest projection correction of the simulator (its drift) [m or rad]; planar: 0
+        """
+def candidate_modes(model: SpatialModel, n_g: typing.SupportsInt | typing.SupportsIndex = 4, n_l: typing.SupportsInt | typing.SupportsIndex = 4, n_c: typing.SupportsInt | typing.SupportsIndex = 2, pin_ends: bool = True) -> numpy.typing.NDArray[numpy.bool]:
+    """
+    Candidate modes over the grounded middle: bool (count, n), true = grounded.
+    """
+def log_columns(loop: ControlLoop, engine: Engine) -> list[str]:
+    """
+    The columns of the log that run_experiment writes.
+    """
+def rotation(rpy: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    R = Rz(yaw) Ry(pitch) Rx(roll) of (roll, pitch, yaw) [rad] (math/rpy.hpp).
+    """
+def rpy(R: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    """
+    (roll, pitch, yaw) of a rotation matrix (math/rpy.hpp).
+    """
+def run_experiment(loop: ControlLoop, engine: Engine, log_path: str, steps: typing.SupportsInt | typing.SupportsIndex, progress: typing.Any = None, every: typing.SupportsInt | typing.SupportsIndex = 20) -> int:
+    """
+    Runs `steps` control periods of `loop` on `engine`, writing log.csv (flushed per row) to log_path; progress(done, total) every `every` steps. Returns the steps done.
+    """
