@@ -248,6 +248,7 @@ def test_a_broken_run_is_recorded_as_failed_and_the_others_finish(tmp_path):
                           "cpu_s", "versions"}
         assert x["metrics"]["duration"] == 8.0 and isinstance(x["success"], bool)
         assert x["versions"]["snakecpp"] == snakecpp.__version__ and "mujoco" in x["versions"]
+        assert x["versions"]["commit"] == snakecpp.__commit__
         assert x["cpu_s"] > 0 and x["wall_s"] > 0
     assert "eta" in r.stderr and "success" in r.stderr  # the progress line off a terminal
     report = (out / "report.md").read_text()
@@ -430,3 +431,22 @@ def test_a_run_whose_process_dies_is_recorded_and_the_others_finish(tmp_path, mo
     assert set(recs) == {t["run_id"] for t in tasks}
     assert recs[doomed]["status"] == "failed" and f"signal {int(signal.SIGKILL)}" in recs[doomed]["error"]
     assert all(r["status"] == "ok" for k, r in recs.items() if k != doomed)
+
+
+def test_versions_name_a_commit_of_this_project_with_the_built_sources():
+    """snakecpp.__commit__ is recorded by the build (cpp/bindings/record_commit.cmake). Runs recorded a pyenv checkout's
+    commit before, because git was asked where site-packages lies."""
+    root = Path(__file__).resolve().parents[1]
+    if not (root / ".git").exists():
+        pytest.skip("not a git checkout")
+    commit = snakecpp.__commit__
+    assert commit, "the installed build recorded no commit"
+    sha = commit.removesuffix("-dirty")
+    assert subprocess.run(["git", "-C", str(root), "cat-file", "-e", f"{sha}^{{commit}}"]).returncode == 0, \
+        f"{commit} is not a commit of {root}"
+    if not commit.endswith("-dirty"):
+        # setup.sh skips the rebuild when the sources did not change, so the build may name an older commit: then its
+        # sources must be those of HEAD.
+        same = subprocess.run(["git", "-C", str(root), "diff", "--quiet", sha, "HEAD", "--", "cpp", "python",
+                               "CMakeLists.txt", "pyproject.toml"])
+        assert same.returncode == 0, f"the installed build ({sha}) has other sources than HEAD: reinstall"

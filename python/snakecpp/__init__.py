@@ -34,3 +34,15 @@ from ._core import (  # noqa: F401
     wrap_angles,
 )
 from .experiment import load_config, simulate  # noqa: F401
+
+
+def _build_commit() -> str | None:
+    """The commit the installed build was made from (cpp/bindings/record_commit.cmake); None if it was not a checkout."""
+    from pathlib import Path
+
+    recorded = Path(__file__).with_name("_commit.txt")
+    text = recorded.read_text().strip() if recorded.is_file() else ""
+    return text or None
+
+
+__commit__ = _build_commit()

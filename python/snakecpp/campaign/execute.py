@@ -38,8 +38,13 @@ def versions() -> dict[str, Any]:
     """snakecpp's version and commit, mujoco's version (None: not installed), Python's."""
     import snakecpp
 
-    # An installed wheel is no git checkout: a build that records its commit (snakecpp.__commit__) is read first.
-    commit = getattr(snakecpp, "__commit__", None) or _git_commit(Path(snakecpp.__file__).resolve().parent)
+    # The build records its commit (snakecpp.__commit__). Asking git where the package is installed would name
+    # whatever repository holds site-packages (a pyenv checkout, say); only a package run from this project's own
+    # checkout (python/snakecpp) is asked.
+    commit = snakecpp.__commit__
+    package = Path(snakecpp.__file__).resolve().parent
+    if commit is None and (package.parents[1] / "pyproject.toml").is_file() and package.parent.name == "python":
+        commit = _git_commit(package)
     try:
         from importlib.metadata import version
 
