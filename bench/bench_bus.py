@@ -59,8 +59,8 @@ def measure(n: int, cycles: int, mode: str) -> dict:
             emu.advance(0.005)
         after = emu.stats
         bus.close()
-    sent = after["bytes_in"] - before["bytes_in"]
-    received = after["bytes_out"] - before["bytes_out"]
+    sent = after.bytes_in - before.bytes_in
+    received = after.bytes_out - before.bytes_out
     per_cycle = (sent + received) / cycles
     return {"mode": mode, "bytes_per_cycle": per_cycle, "to_servos": sent / cycles, "from_servos": received / cycles,
             "bus_time_ms_at_4Mbps": per_cycle * 10 / BAUD * 1e3}

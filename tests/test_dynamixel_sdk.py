@@ -137,6 +137,28 @@ def test_sdk_ping_and_broadcast_ping(sdk_port):
     assert all(v[0] == 1040 for v in found.values())
 
 
+def test_ping_info_agrees_with_the_sdk(sdk_port, emulator):
+    """Our Bus's PingInfo and BusStatus, and the SDK's answers, read from the same servos: model number and
+    firmware of each, and the same no-answer for an absent ID."""
+    port, ph = sdk_port
+    theirs, result = ph.broadcastPing(port)
+    assert result == sdk.COMM_SUCCESS
+    _, missing, _ = ph.ping(port, 9)
+    assert missing == sdk.COMM_RX_TIMEOUT
+    port.closePort()
+    bus = dxl.Bus(emulator.path, baud=BAUD, latency_allowance=0.1)
+    try:
+        ours = {p.id: [p.model_number, p.firmware] for p in bus.broadcast_ping(0.2)}
+        assert ours == theirs == {i: [1040, 46] for i in IDS}
+        assert [(p.id, p.model_number, p.firmware) for p in bus.scan(0, 9)] == [(i, 1040, 46) for i in IDS]
+        with pytest.raises(dxl.BusError):
+            bus.ping(9)
+        assert bus.last_status.fault == dxl.Fault.TIMEOUT and bus.last_status.id == 9
+    finally:
+        bus.close()
+        port.openPort()
+
+
 def test_sdk_read_write(sdk_port):
     port, ph = sdk_port
     assert ph.write1ByteTxRx(port, 1, 64, 0) == (sdk.COMM_SUCCESS, 0)  # torque off
@@ -313,9 +335,9 @@ def test_bytes_differ_exactly_by_stuffing(capture):
     assert theirs[8:14] == bytes([0x14, 0x00, 0xFF, 0xFF, 0xFD, 0xFF])
     p_theirs, p_ours = dxl.parse(theirs), dxl.parse(ours)
     assert len(p_theirs) == len(p_ours) == 1
-    assert p_theirs[0]["params"] == p_ours[0]["params"] == bytes([0x14, 0x00, 0xFF, 0xFF, 0xFD, 0xFF])
+    assert p_theirs[0].params == p_ours[0].params == bytes([0x14, 0x00, 0xFF, 0xFF, 0xFD, 0xFF])
     # With FF FF FD FD in the data the SDK's packet decodes to one byte less.
     ph.writeTxRx(cap, 1, 224, 4, [0xFF, 0xFF, 0xFD, 0xFD])
-    assert dxl.parse(cap.last())[0]["params"] == bytes([0xE0, 0x00, 0xFF, 0xFF, 0xFD])
-    assert dxl.parse(dxl.write_packet(1, 224, bytes([0xFF, 0xFF, 0xFD, 0xFD])))[0]["params"] == \
+    assert dxl.parse(cap.last())[0].params == bytes([0xE0, 0x00, 0xFF, 0xFF, 0xFD])
+    assert dxl.parse(dxl.write_packet(1, 224, bytes([0xFF, 0xFF, 0xFD, 0xFD])))[0].params == \
         bytes([0xE0, 0x00, 0xFF, 0xFF, 0xFD, 0xFD])

@@ -2,9 +2,13 @@
 // packet encoders, the XH430-V350-R control table, the Bus driver with its sync groups, and the emulator.
 // Bus calls release the GIL while they wait on the port. Failures raise BusError (a RuntimeError) whose
 // message names the servo and the fault; an alert bit alone does not raise (see Bus.last_status).
+// Records (BusStatus, PingInfo, Item, Packet, BusStats, ServoState, EmulatorStats) are the C++ structs, bound
+// read-only under their field names (Item.signed for is_signed); their enums (Fault, ErrorCode, Access, Area,
+// Limit) as py::enum_. Only mappings keyed by servo ID (sync_read) stay dicts.
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <iterator>
 #include <map>
 #include <memory>
 #include <string>
@@ -60,52 +64,182 @@ void PyBus::check(const dxl::BusStatus& st) {
   if (!st.ok()) throw BusErrorCxx(st.message());
 }
 
-py::dict status_dict(const dxl::BusStatus& st) {
-  py::dict d;
-  d["ok"] = st.ok();
-  d["fault"] = dxl::fault_name(st.fault);
-  d["id"] = st.id;
-  d["error"] = st.error;
-  d["error_name"] = dxl::error_name(dxl::error_code(st.error));
-  d["alert"] = st.alert();
-  d["instruction"] = st.instruction;
-  d["attempts"] = st.attempts;
-  d["message"] = st.message();
-  return d;
+/// "0x" and two hex digits, as BusStatus::message() prints bytes.
+std::string hex2(unsigned v) {
+  const char* hex = "0123456789ABCDEF";
+  return std::string("0x") + hex[(v >> 4) & 15] + hex[v & 15];
 }
+/// Python's repr of a str (quoted, escaped).
+std::string quoted(const char* s) { return py::repr(py::str(s)).cast<std::string>(); }
+std::string quoted_bytes(const std::vector<std::uint8_t>& v) { return py::repr(to_bytes(v)).cast<std::string>(); }
+/// "Enum.NAME" of a bound enum value.
+template <typename E>
+std::string enum_str(E e) { return py::str(py::cast(e)).cast<std::string>(); }
 
-py::dict item_dict(const dxl::Item& it) {
-  py::dict d;
-  d["name"] = it.name;
-  d["address"] = it.address;
-  d["size"] = it.size;
-  d["access"] = it.access == dxl::Access::kReadWrite ? "RW" : "R";
-  d["area"] = it.area() == dxl::Area::kEeprom ? "EEPROM" : "RAM";
-  d["min"] = it.min;
-  d["max"] = it.max;
-  d["initial"] = it.initial;
-  d["signed"] = it.is_signed;
-  d["unit"] = it.unit;
-  return d;
-}
+/// The records (plain structs of the C++ headers) and their enums, bound read-only: a call returns a snapshot.
+void bind_records(py::module_& m) {
+  py::enum_<dxl::Fault>(m, "Fault", "What went wrong in a bus transaction (BusStatus.fault).")
+      .value("NONE", dxl::Fault::kNone, "a valid status packet (or none was due)")
+      .value("TIMEOUT", dxl::Fault::kTimeout, "no status packet before the deadline")
+      .value("CORRUPT", dxl::Fault::kCorrupt, "bytes arrived but no valid packet (CRC mismatch, garbage, truncated)")
+      .value("SERVO_ERROR", dxl::Fault::kServoError, "the servo answered with an error number (BusStatus.error_code)")
+      .value("BAD_REPLY", dxl::Fault::kBadReply, "a valid packet of the wrong shape (e.g. a fast reply with unexpected IDs)");
 
-py::dict state_dict(const dxl::ServoState& s) {
-  py::dict d;
-  d["id"] = s.id;
-  d["present"] = s.present;
-  d["torque"] = s.torque;
-  d["mode"] = s.mode;
-  d["hardware_error"] = s.hardware_error;
-  d["watchdog_error"] = s.watchdog_error;
-  d["position_rad"] = s.position_rad;
-  d["velocity_rad_s"] = s.velocity_rad_s;
-  d["present_position"] = s.present_position;
-  d["present_velocity"] = s.present_velocity;
-  d["goal_velocity"] = s.goal_velocity;
-  d["goal_position"] = s.goal_position;
-  d["model_number"] = s.model_number;
-  d["torque_enables"] = s.torque_enables;
-  return d;
+  py::enum_<dxl::ErrorCode>(m, "ErrorCode",
+                            "Error number of a status packet: bits 0..6 of its error byte (BusStatus.error_code).")
+      .value("NONE", dxl::ErrorCode::kNone, "processed")
+      .value("RESULT_FAIL", dxl::ErrorCode::kResultFail, "1: failed to process the instruction")
+      .value("INSTRUCTION", dxl::ErrorCode::kInstruction, "2: undefined instruction, or Action without Reg Write")
+      .value("CRC", dxl::ErrorCode::kCrc, "3: CRC of the instruction packet did not match")
+      .value("DATA_RANGE", dxl::ErrorCode::kDataRange, "4: value outside the item's minimum/maximum")
+      .value("DATA_LENGTH", dxl::ErrorCode::kDataLength, "5: data shorter than the item")
+      .value("DATA_LIMIT", dxl::ErrorCode::kDataLimit, "6: value outside a limit item (e.g. Goal Velocity beyond Velocity Limit)")
+      .value("ACCESS", dxl::ErrorCode::kAccess, "7: read-only / undefined address, or EEPROM while torque is on");
+
+  py::class_<dxl::BusStatus>(m, "BusStatus",
+      "The outcome of one bus transaction (Bus.last_status). A failed call raises BusError with `message`; an "
+      "alert bit alone does not fail it (ok stays True, alert tells).")
+      .def_property_readonly("ok", &dxl::BusStatus::ok, "True unless the call failed (an alert alone is not a failure).")
+      .def_readonly("fault", &dxl::BusStatus::fault, "Fault: what went wrong, Fault.NONE if nothing.")
+      .def_readonly("id", &dxl::BusStatus::id, "The servo concerned (the first failing one for group calls; 254 = broadcast).")
+      .def_readonly("error", &dxl::BusStatus::error,
+                    "Error byte of its status packet: alert bit 0x80 | error number 1..7 (0 if none).")
+      .def_property_readonly("error_code", [](const dxl::BusStatus& st) { return dxl::error_code(st.error); },
+                             "ErrorCode: the error number of `error` (the alert bit removed).")
+      .def_property_readonly("error_name", [](const dxl::BusStatus& st) { return dxl::error_name(dxl::error_code(st.error)); },
+                             "The e-Manual's name of the error number, e.g. 'Access Error'; 'no error' if none.")
+      .def_property_readonly("alert", &dxl::BusStatus::alert,
+                             "Whether the servo reported a hardware error (alert bit): read Hardware Error Status (70).")
+      .def_property_readonly("transient", &dxl::BusStatus::transient,
+                             "Whether a retry may succeed (timeout, corrupt or unexpected reply, the servo's CRC Error).")
+      .def_readonly("instruction", &dxl::BusStatus::instruction, "The instruction byte sent (e.g. 0x01 Ping, 0x02 Read).")
+      .def_readonly("attempts", &dxl::BusStatus::attempts, "Transmissions made (1 + retries used; 0 if nothing was sent).")
+      .def_property_readonly("message", &dxl::BusStatus::message,
+                             "A sentence naming the servo and the fault, as BusError says it.")
+      .def("__repr__", [](const dxl::BusStatus& st) {
+        return "BusStatus(fault=" + enum_str(st.fault) + ", id=" + std::to_string(st.id) + ", error=" + hex2(st.error) +
+               ", instruction=" + hex2(st.instruction) + ", attempts=" + std::to_string(st.attempts) + ")"; });
+
+  py::class_<dxl::PingInfo>(m, "PingInfo", "What a Ping returns (Bus.ping, Bus.scan, Bus.broadcast_ping).")
+      .def_readonly("id", &dxl::PingInfo::id, "Servo ID.")
+      .def_readonly("model_number", &dxl::PingInfo::model_number, "Model number: 1040 for the XH430-V350-R.")
+      .def_readonly("firmware", &dxl::PingInfo::firmware, "Firmware version (Fast Sync Read needs 45 or later on X430).")
+      .def("__repr__", [](const dxl::PingInfo& p) {
+        return "PingInfo(id=" + std::to_string(p.id) + ", model_number=" + std::to_string(p.model_number) +
+               ", firmware=" + std::to_string(p.firmware) + ")"; });
+
+  py::enum_<dxl::Access>(m, "Access", "Who may write a control-table item (Item.access).")
+      .value("READ", dxl::Access::kRead, "read only (R)")
+      .value("READ_WRITE", dxl::Access::kReadWrite, "read and write (RW)");
+  py::enum_<dxl::Area>(m, "Area", "Where an item lives (Item.area): EEPROM items keep their value over reboot and "
+                                  "are locked while the torque is on.")
+      .value("EEPROM", dxl::Area::kEeprom, "addresses 0..63")
+      .value("RAM", dxl::Area::kRam, "addresses 64 and up");
+  py::enum_<dxl::Limit>(m, "Limit", "A value check of an item that depends on other items (Data Limit Error).")
+      .value("NONE", dxl::Limit::kNone, "only the static range")
+      .value("VELOCITY", dxl::Limit::kVelocity, "|value| <= Velocity Limit (44)")
+      .value("POSITION", dxl::Limit::kPosition, "Min Position Limit (52) <= value <= Max Position Limit (48) in position mode")
+      .value("CURRENT", dxl::Limit::kCurrent, "|value| <= Current Limit (38)")
+      .value("PWM", dxl::Limit::kPwm, "|value| <= PWM Limit (36)");
+
+  py::class_<dxl::Item>(m, "Item", "One item of the XH430-V350-R control table (ROBOTIS e-Manual). Values are raw, "
+                                   "in the item's `unit`.")
+      .def_property_readonly("name", [](const dxl::Item& it) { return std::string(it.name); },
+                             "e-Manual data name, e.g. 'Goal Position'.")
+      .def_readonly("address", &dxl::Item::address, "Address of the first byte.")
+      .def_readonly("size", &dxl::Item::size, "Size in bytes: 1, 2 or 4.")
+      .def_readonly("access", &dxl::Item::access, "Access: READ (R) or READ_WRITE (RW).")
+      .def_property_readonly("area", &dxl::Item::area, "Area: EEPROM (address < 64) or RAM.")
+      .def_readonly("min", &dxl::Item::min, "Smallest valid raw value (Data Range Error below).")
+      .def_readonly("max", &dxl::Item::max, "Largest valid raw value (Data Range Error above).")
+      .def_readonly("initial", &dxl::Item::initial, "Factory default raw value (after Factory Reset; at power-on for RAM).")
+      .def_readonly("signed", &dxl::Item::is_signed, "Whether the raw bytes are two's complement.")
+      .def_readonly("limit", &dxl::Item::limit, "Limit: the check against other items (Data Limit Error), if any.")
+      .def_property_readonly("unit", [](const dxl::Item& it) { return std::string(it.unit); },
+                             "e-Manual unit of one raw step, e.g. '0.229 rev/min'; '' if none.")
+      .def("__repr__", [](const dxl::Item& it) {
+        return "Item(name=" + quoted(it.name) + ", address=" + std::to_string(it.address) + ", size=" +
+               std::to_string(it.size) + ", access=" + enum_str(it.access) + ", area=" + enum_str(it.area()) +
+               ", min=" + std::to_string(it.min) + ", max=" + std::to_string(it.max) + ", initial=" +
+               std::to_string(it.initial) + ", signed=" + (it.is_signed ? "True" : "False") + ", limit=" +
+               enum_str(it.limit) + ", unit=" + quoted(it.unit) + ")"; });
+
+  py::class_<dxl::Packet>(m, "Packet", "One CRC-valid packet found by parse(): instruction or status packet.")
+      .def_readonly("id", &dxl::Packet::id, "Packet ID (254 for broadcast instructions and fast-read replies).")
+      .def_readonly("instruction", &dxl::Packet::instruction, "Instruction byte (0x55 for status packets).")
+      .def_property_readonly("params", [](const dxl::Packet& p) { return to_bytes(p.params); },
+                             "Parameters, unstuffed; for a status packet the error byte comes first.")
+      .def_readonly("wire_size", &dxl::Packet::wire_size, "Bytes the packet took on the wire (with stuffing).")
+      .def_property_readonly("is_status", &dxl::Packet::is_status, "Whether this is a status packet (instruction 0x55).")
+      .def_property_readonly("error", &dxl::Packet::error, "Error byte of a status packet (0 if there is none).")
+      .def_property_readonly("data", [](const dxl::Packet& p) {
+            return py::bytes(reinterpret_cast<const char*>(p.data()), p.data_size()); },
+          "Data bytes of a status packet (after the error byte); the parameters of any other packet.")
+      .def("__repr__", [](const dxl::Packet& p) {
+        return "Packet(id=" + std::to_string(p.id) + ", instruction=" + hex2(p.instruction) + ", params=" +
+               quoted_bytes(p.params) + ", wire_size=" + std::to_string(p.wire_size) + ")"; });
+
+  py::class_<dxl::BusStats>(m, "BusStats", "Counters of a Bus since it was opened (Bus.stats is a snapshot: "
+                                           "diff two of them per interval).")
+      .def_readonly("transactions", &dxl::BusStats::transactions, "Calls that sent something.")
+      .def_readonly("retries", &dxl::BusStats::retries, "Extra transmissions.")
+      .def_readonly("timeouts", &dxl::BusStats::timeouts, "Attempts that ended in a timeout.")
+      .def_readonly("corrupt", &dxl::BusStats::corrupt, "Attempts that ended in a corrupt reply.")
+      .def_readonly("servo_errors", &dxl::BusStats::servo_errors, "Status packets with an error number.")
+      .def_readonly("stale", &dxl::BusStats::stale, "Valid status packets ignored (other ID, wrong size).")
+      .def("__repr__", [](const dxl::BusStats& s) {
+        return "BusStats(transactions=" + std::to_string(s.transactions) + ", retries=" + std::to_string(s.retries) +
+               ", timeouts=" + std::to_string(s.timeouts) + ", corrupt=" + std::to_string(s.corrupt) +
+               ", servo_errors=" + std::to_string(s.servo_errors) + ", stale=" + std::to_string(s.stale) + ")"; });
+
+  py::class_<dxl::ServoState>(m, "ServoState", "Snapshot of one emulated servo (Emulator.state, Emulator.states).")
+      .def_readonly("id", &dxl::ServoState::id, "Servo ID.")
+      .def_readonly("present", &dxl::ServoState::present, "False once it has left the bus (set_absent, 'vanish').")
+      .def_readonly("torque", &dxl::ServoState::torque, "Torque Enable (64).")
+      .def_readonly("mode", &dxl::ServoState::mode, "Operating Mode (11): 1 velocity, 3 position, ...")
+      .def_readonly("hardware_error", &dxl::ServoState::hardware_error,
+                    "Hardware Error Status (70): bits, e.g. 0x20 Overload Error.")
+      .def_readonly("watchdog_error", &dxl::ServoState::watchdog_error, "Whether the Bus Watchdog (98) expired.")
+      .def_readonly("position_rad", &dxl::ServoState::position_rad, "Output angle in rad, 0 at position 2048.")
+      .def_readonly("velocity_rad_s", &dxl::ServoState::velocity_rad_s, "Output velocity in rad/s.")
+      .def_readonly("present_position", &dxl::ServoState::present_position,
+                    "Present Position (132), pulses (4096 per revolution).")
+      .def_readonly("present_velocity", &dxl::ServoState::present_velocity, "Present Velocity (128), 0.229 rev/min.")
+      .def_readonly("goal_velocity", &dxl::ServoState::goal_velocity, "Goal Velocity (104), 0.229 rev/min.")
+      .def_readonly("goal_position", &dxl::ServoState::goal_position, "Goal Position (116), pulses.")
+      .def_readonly("model_number", &dxl::ServoState::model_number,
+                    "The model number it reports (1040 unless Emulator(models=...)).")
+      .def_readonly("torque_enables", &dxl::ServoState::torque_enables,
+                    "How often its torque went from 0 to 1 since the start.")
+      .def("__repr__", [](const dxl::ServoState& s) {
+        return "ServoState(id=" + std::to_string(s.id) + ", present=" + (s.present ? "True" : "False") +
+               ", torque=" + (s.torque ? "True" : "False") + ", mode=" + std::to_string(s.mode) +
+               ", hardware_error=" + hex2(s.hardware_error) + ", watchdog_error=" +
+               (s.watchdog_error ? "True" : "False") + ", position_rad=" + py::repr(py::float_(s.position_rad)).cast<std::string>() +
+               ", velocity_rad_s=" + py::repr(py::float_(s.velocity_rad_s)).cast<std::string>() +
+               ", present_position=" + std::to_string(s.present_position) + ", present_velocity=" +
+               std::to_string(s.present_velocity) + ", goal_velocity=" + std::to_string(s.goal_velocity) +
+               ", goal_position=" + std::to_string(s.goal_position) + ", model_number=" +
+               std::to_string(s.model_number) + ", torque_enables=" + std::to_string(s.torque_enables) + ")"; });
+
+  py::class_<dxl::EmulatorStats>(m, "EmulatorStats", "Counters of an Emulator since it started (Emulator.stats is "
+                                                     "a snapshot). Bytes are counted at the emulator's end of the pty.")
+      .def_readonly("bytes_in", &dxl::EmulatorStats::bytes_in, "Bytes received from the client.")
+      .def_readonly("bytes_out", &dxl::EmulatorStats::bytes_out, "Bytes sent to the client.")
+      .def_readonly("packets_in", &dxl::EmulatorStats::packets_in, "Valid instruction packets.")
+      .def_readonly("replies", &dxl::EmulatorStats::replies, "Status packets sent (a fast reply counts once).")
+      .def_readonly("dropped", &dxl::EmulatorStats::dropped, "Replies dropped by fault injection.")
+      .def_readonly("corrupted", &dxl::EmulatorStats::corrupted, "Replies sent with a corrupted CRC.")
+      .def_readonly("garbage", &dxl::EmulatorStats::garbage, "Garbage bursts sent.")
+      .def_readonly("late", &dxl::EmulatorStats::late, "Replies sent late.")
+      .def_readonly("rx_corrupted", &dxl::EmulatorStats::rx_corrupted,
+                    "Instructions treated as received with a bad CRC (answered CRC Error).")
+      .def("__repr__", [](const dxl::EmulatorStats& s) {
+        return "EmulatorStats(bytes_in=" + std::to_string(s.bytes_in) + ", bytes_out=" + std::to_string(s.bytes_out) +
+               ", packets_in=" + std::to_string(s.packets_in) + ", replies=" + std::to_string(s.replies) +
+               ", dropped=" + std::to_string(s.dropped) + ", corrupted=" + std::to_string(s.corrupted) +
+               ", garbage=" + std::to_string(s.garbage) + ", late=" + std::to_string(s.late) +
+               ", rx_corrupted=" + std::to_string(s.rx_corrupted) + ")"; });
 }
 
 dxl::FaultKind fault_kind(const std::string& k) {
@@ -133,6 +267,7 @@ void bind_dynamixel(py::module_& parent) {
   m.attr("BROADCAST_ID") = dxl::kBroadcastId;
   m.attr("MODEL_NUMBER") = dxl::xh430::kModelNumber;
   m.attr("POSITION_CENTER") = dxl::xh430::kPositionCenter;
+  bind_records(m);
 
   // ---- packets ----
   m.def("crc16", [](const py::bytes& b) { const auto v = from_bytes(b); return dxl::crc16(v.data(), v.size()); },
@@ -194,24 +329,17 @@ void bind_dynamixel(py::module_& parent) {
         const auto v = from_bytes(stream);
         dxl::Parser p(65535);
         p.push(v.data(), v.size());
+        std::vector<dxl::Packet> out;
         dxl::Packet pk;
-        py::list out;
-        while (p.next(pk)) {
-          py::dict d;
-          d["id"] = pk.id;
-          d["instruction"] = pk.instruction;
-          d["params"] = to_bytes(pk.params);
-          d["wire_size"] = pk.wire_size;
-          out.append(d);
-        }
+        while (p.next(pk)) out.push_back(pk);
         return out; },
-        py::arg("stream"), "Every CRC-valid packet in a byte stream, as dicts (id, instruction, params unstuffed, wire_size).");
+        py::arg("stream"), "Every CRC-valid packet in a byte stream, in order: list of Packet (params unstuffed).");
 
   // ---- control table ----
-  m.def("control_table", [] { py::list l; for (const auto& it : dxl::xh430::kItems) l.append(item_dict(it)); return l; },
-        "The XH430-V350-R control table (ROBOTIS e-Manual): list of dicts.");
-  m.def("item", [](const std::string& name) { return item_dict(dxl::xh430::item(name)); }, py::arg("name"),
-        "One item by name (any case; spaces or underscores).");
+  m.def("control_table", [] { return std::vector<dxl::Item>(std::begin(dxl::xh430::kItems), std::end(dxl::xh430::kItems)); },
+        "The XH430-V350-R control table (ROBOTIS e-Manual): list of Item, by address.");
+  m.def("item", [](const std::string& name) { return dxl::Item(dxl::xh430::item(name)); }, py::arg("name"),
+        "One Item by name (any case; spaces or underscores); ValueError for an unknown name.");
   m.def("position_to_rad", &dxl::xh430::position_to_rad, py::arg("pulses"), "Raw position -> rad (0 at 2048).");
   m.def("rad_to_position", &dxl::xh430::rad_to_position, py::arg("rad"), "rad -> raw position (2048 at 0).");
   m.def("velocity_to_rad_s", &dxl::xh430::velocity_to_rad_s, py::arg("raw"), "Raw velocity (0.229 rev/min) -> rad/s.");
@@ -241,31 +369,26 @@ void bind_dynamixel(py::module_& parent) {
       .def_property_readonly("latency_timer_ms", [](PyBus& b) { return b.bus.port().latency_timer_ms(); })
       .def_property_readonly("bytes_written", [](PyBus& b) { return b.bus.port().bytes_written(); })
       .def_property_readonly("bytes_read", [](PyBus& b) { return b.bus.port().bytes_read(); })
-      .def_property_readonly("last_status", [](PyBus& b) { return status_dict(b.last); })
+      .def_property_readonly("last_status", [](PyBus& b) { return b.last; },
+                             "BusStatus of the last call (also of one that raised BusError).")
       .def_property_readonly("last_sent", [](PyBus& b) { return to_bytes(b.bus.last_sent()); })
-      .def_property_readonly("stats", [](PyBus& b) {
-        const auto& s = b.bus.stats();
-        py::dict d;
-        d["transactions"] = s.transactions; d["retries"] = s.retries; d["timeouts"] = s.timeouts;
-        d["corrupt"] = s.corrupt; d["servo_errors"] = s.servo_errors; d["stale"] = s.stale;
-        return d; })
+      .def_property_readonly("stats", [](PyBus& b) { return dxl::BusStats(b.bus.stats()); },
+                             "BusStats: a snapshot of the counters.")
       .def("ping", [](PyBus& b, int id) {
             dxl::PingInfo info; const auto i = to_id(id);
             { py::gil_scoped_release r; b.check(b.bus.ping(i, &info)); }
-            py::dict d; d["id"] = info.id; d["model_number"] = info.model_number; d["firmware"] = info.firmware; return d; },
-           py::arg("id"), "Ping; returns {id, model_number, firmware} or raises BusError.")
+            return info; },
+           py::arg("id"), "Ping; returns a PingInfo (id, model_number, firmware) or raises BusError.")
       .def("scan", [](PyBus& b, int first, int last) {
             std::vector<dxl::PingInfo> f;
             { py::gil_scoped_release r; f = b.bus.scan(to_id(first), to_id(last)); }
-            py::list l; for (const auto& i : f) { py::dict d; d["id"] = i.id; d["model_number"] = i.model_number; d["firmware"] = i.firmware; l.append(d); }
-            return l; },
-           py::arg("first") = 0, py::arg("last") = 252, "Pings every ID in [first, last]; list of the servos found.")
+            return f; },
+           py::arg("first") = 0, py::arg("last") = 252, "Pings every ID in [first, last]; list of PingInfo of the servos found.")
       .def("broadcast_ping", [](PyBus& b, double timeout) {
             std::vector<dxl::PingInfo> f;
             { py::gil_scoped_release r; f = b.bus.broadcast_ping(timeout); }
-            py::list l; for (const auto& i : f) { py::dict d; d["id"] = i.id; d["model_number"] = i.model_number; d["firmware"] = i.firmware; l.append(d); }
-            return l; },
-           py::arg("timeout") = 0.1)
+            return f; },
+           py::arg("timeout") = 0.1, "Broadcast Ping; list of PingInfo of the servos that answered within timeout s.")
       .def("read", [](PyBus& b, int id, const std::string& name) {
             const dxl::Item& it = dxl::xh430::item(name); std::int32_t v = 0; const auto i = to_id(id);
             { py::gil_scoped_release r; b.check(b.bus.read(i, it, &v)); }
@@ -387,8 +510,8 @@ void bind_dynamixel(py::module_& parent) {
       .def_property_readonly("virtual_time", &dxl::Emulator::virtual_time)
       .def("advance", [](dxl::Emulator& e, double dt) { py::gil_scoped_release r; e.advance(dt); }, py::arg("dt"),
            "Virtual time only: apply pending requests, then move the servos by dt seconds.")
-      .def("state", [](const dxl::Emulator& e, int id) { return state_dict(e.state(id)); }, py::arg("id"))
-      .def("states", [](const dxl::Emulator& e) { py::list l; for (const auto& s : e.states()) l.append(state_dict(s)); return l; })
+      .def("state", &dxl::Emulator::state, py::arg("id"), "ServoState of servo `id`; ValueError if there is none.")
+      .def("states", &dxl::Emulator::states, "ServoState of every servo, in chain order.")
       .def("set_position", &dxl::Emulator::set_position, py::arg("id"), py::arg("rad"))
       .def("set_absent", &dxl::Emulator::set_absent, py::arg("id"), py::arg("absent") = true)
       .def("inject_hardware_error", &dxl::Emulator::inject_hardware_error, py::arg("id"), py::arg("bits") = 0x20)
@@ -397,13 +520,7 @@ void bind_dynamixel(py::module_& parent) {
            "Apply 'drop', 'crc', 'garbage' or 'late' to the next `count` replies, or 'rxcrc' to the next instructions.")
       .def("set_faults", [](dxl::Emulator& e, const std::vector<std::string>& faults, std::uint64_t seed) { e.set_faults(fault_config(faults, seed)); },
            py::arg("faults"), py::arg("seed") = 1)
-      .def_property_readonly("stats", [](const dxl::Emulator& e) {
-        const auto s = e.stats();
-        py::dict d;
-        d["bytes_in"] = s.bytes_in; d["bytes_out"] = s.bytes_out; d["packets_in"] = s.packets_in; d["replies"] = s.replies;
-        d["dropped"] = s.dropped; d["corrupted"] = s.corrupted; d["garbage"] = s.garbage; d["late"] = s.late;
-        d["rx_corrupted"] = s.rx_corrupted;
-        return d; })
+      .def_property_readonly("stats", &dxl::Emulator::stats, "EmulatorStats: a snapshot of the counters.")
       .def("stop", [](dxl::Emulator& e) { py::gil_scoped_release r; e.stop(); })
       .def("__enter__", [](std::shared_ptr<dxl::Emulator> e) { return e; })
       .def("__exit__", [](dxl::Emulator& e, py::object, py::object, py::object) { py::gil_scoped_release r; e.stop(); });
