@@ -4,9 +4,627 @@ Dynamixel Protocol 2.0: packets, the XH430-V350-R control table, the bus driver,
 from __future__ import annotations
 import collections.abc
 import typing
-__all__: list[str] = ['BROADCAST_ID', 'Bus', 'BusError', 'Emulator', 'MODEL_NUMBER', 'POSITION_CENTER', 'SyncReadGroup', 'SyncWriteGroup', 'action_packet', 'bulk_read_packet', 'bulk_write_packet', 'control_table', 'crc16', 'factory_reset_packet', 'fast_sync_read_packet', 'item', 'parse', 'ping_packet', 'position_to_rad', 'rad_s_to_velocity', 'rad_to_position', 'read_packet', 'reboot_packet', 'reg_write_packet', 'status_packet', 'sync_read_packet', 'sync_write_packet', 'velocity_to_rad_s', 'write_packet']
+__all__: list[str] = ['Access', 'Area', 'BROADCAST_ID', 'Bus', 'BusError', 'BusStats', 'BusStatus', 'Emulator', 'EmulatorStats', 'ErrorCode', 'Fault', 'Item', 'Limit', 'MODEL_NUMBER', 'POSITION_CENTER', 'Packet', 'PingInfo', 'ServoState', 'SyncReadGroup', 'SyncWriteGroup', 'action_packet', 'bulk_read_packet', 'bulk_write_packet', 'control_table', 'crc16', 'factory_reset_packet', 'fast_sync_read_packet', 'item', 'parse', 'ping_packet', 'position_to_rad', 'rad_s_to_velocity', 'rad_to_position', 'read_packet', 'reboot_packet', 'reg_write_packet', 'status_packet', 'sync_read_packet', 'sync_write_packet', 'velocity_to_rad_s', 'write_packet']
 class BusError(RuntimeError):
     pass
+class Fault:
+    """
+    What went wrong in a bus transaction (BusStatus.fault).
+    
+    Members:
+    
+      NONE : a valid status packet (or none was due)
+    
+      TIMEOUT : no status packet before the deadline
+    
+      CORRUPT : bytes arrived but no valid packet (CRC mismatch, garbage, truncated)
+    
+      SERVO_ERROR : the servo answered with an error number (BusStatus.error_code)
+    
+      BAD_REPLY : a valid packet of the wrong shape (e.g. a fast reply with unexpected IDs)
+    """
+    BAD_REPLY: typing.ClassVar[Fault]
+    CORRUPT: typing.ClassVar[Fault]
+    NONE: typing.ClassVar[Fault]
+    SERVO_ERROR: typing.ClassVar[Fault]
+    TIMEOUT: typing.ClassVar[Fault]
+    __members__: typing.ClassVar[dict[str, Fault]]
+    @typing.overload
+    def __eq__(self, other: Fault) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Fault) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class ErrorCode:
+    """
+    Error number of a status packet: bits 0..6 of its error byte (BusStatus.error_code).
+    
+    Members:
+    
+      NONE : processed
+    
+      RESULT_FAIL : 1: failed to process the instruction
+    
+      INSTRUCTION : 2: undefined instruction, or Action without Reg Write
+    
+      CRC : 3: CRC of the instruction packet did not match
+    
+      DATA_RANGE : 4: value outside the item's minimum/maximum
+    
+      DATA_LENGTH : 5: data shorter than the item
+    
+      DATA_LIMIT : 6: value outside a limit item (e.g. Goal Velocity beyond Velocity Limit)
+    
+      ACCESS : 7: read-only / undefined address, or EEPROM while torque is on
+    """
+    ACCESS: typing.ClassVar[ErrorCode]
+    CRC: typing.ClassVar[ErrorCode]
+    DATA_LENGTH: typing.ClassVar[ErrorCode]
+    DATA_LIMIT: typing.ClassVar[ErrorCode]
+    DATA_RANGE: typing.ClassVar[ErrorCode]
+    INSTRUCTION: typing.ClassVar[ErrorCode]
+    NONE: typing.ClassVar[ErrorCode]
+    RESULT_FAIL: typing.ClassVar[ErrorCode]
+    __members__: typing.ClassVar[dict[str, ErrorCode]]
+    @typing.overload
+    def __eq__(self, other: ErrorCode) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ErrorCode) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class BusStatus:
+    """
+    The outcome of one bus transaction (Bus.last_status). A failed call raises BusError with `message`; an alert bit alone does not fail it (ok stays True, alert tells).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def alert(self) -> bool:
+        """
+        Whether the servo reported a hardware error (alert bit): read Hardware Error Status (70).
+        """
+    @property
+    def attempts(self) -> int:
+        """
+        Transmissions made (1 + retries used; 0 if nothing was sent).
+        """
+    @property
+    def error(self) -> int:
+        """
+        Error byte of its status packet: alert bit 0x80 | error number 1..7 (0 if none).
+        """
+    @property
+    def error_code(self) -> ErrorCode:
+        """
+        ErrorCode: the error number of `error` (the alert bit removed).
+        """
+    @property
+    def error_name(self) -> str:
+        """
+        The e-Manual's name of the error number, e.g. 'Access Error'; 'no error' if none.
+        """
+    @property
+    def fault(self) -> Fault:
+        """
+        Fault: what went wrong, Fault.NONE if nothing.
+        """
+    @property
+    def id(self) -> int:
+        """
+        The servo concerned (the first failing one for group calls; 254 = broadcast).
+        """
+    @property
+    def instruction(self) -> int:
+        """
+        The instruction byte sent (e.g. 0x01 Ping, 0x02 Read).
+        """
+    @property
+    def message(self) -> str:
+        """
+        A sentence naming the servo and the fault, as BusError says it.
+        """
+    @property
+    def ok(self) -> bool:
+        """
+        True unless the call failed (an alert alone is not a failure).
+        """
+    @property
+    def transient(self) -> bool:
+        """
+        Whether a retry may succeed (timeout, corrupt or unexpected reply, the servo's CRC Error).
+        """
+class PingInfo:
+    """
+    What a Ping returns (Bus.ping, Bus.scan, Bus.broadcast_ping).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def firmware(self) -> int:
+        """
+        Firmware version (Fast Sync Read needs 45 or later on X430).
+        """
+    @property
+    def id(self) -> int:
+        """
+        Servo ID.
+        """
+    @property
+    def model_number(self) -> int:
+        """
+        Model number: 1040 for the XH430-V350-R.
+        """
+class Access:
+    """
+    Who may write a control-table item (Item.access).
+    
+    Members:
+    
+      READ : read only (R)
+    
+      READ_WRITE : read and write (RW)
+    """
+    READ: typing.ClassVar[Access]
+    READ_WRITE: typing.ClassVar[Access]
+    __members__: typing.ClassVar[dict[str, Access]]
+    @typing.overload
+    def __eq__(self, other: Access) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Access) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Area:
+    """
+    Where an item lives (Item.area): EEPROM items keep their value over reboot and are locked while the torque is on.
+    
+    Members:
+    
+      EEPROM : addresses 0..63
+    
+      RAM : addresses 64 and up
+    """
+    EEPROM: typing.ClassVar[Area]
+    RAM: typing.ClassVar[Area]
+    __members__: typing.ClassVar[dict[str, Area]]
+    @typing.overload
+    def __eq__(self, other: Area) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Area) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Limit:
+    """
+    A value check of an item that depends on other items (Data Limit Error).
+    
+    Members:
+    
+      NONE : only the static range
+    
+      VELOCITY : |value| <= Velocity Limit (44)
+    
+      POSITION : Min Position Limit (52) <= value <= Max Position Limit (48) in position mode
+    
+      CURRENT : |value| <= Current Limit (38)
+    
+      PWM : |value| <= PWM Limit (36)
+    """
+    CURRENT: typing.ClassVar[Limit]
+    NONE: typing.ClassVar[Limit]
+    POSITION: typing.ClassVar[Limit]
+    PWM: typing.ClassVar[Limit]
+    VELOCITY: typing.ClassVar[Limit]
+    __members__: typing.ClassVar[dict[str, Limit]]
+    @typing.overload
+    def __eq__(self, other: Limit) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Limit) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Item:
+    """
+    One item of the XH430-V350-R control table (ROBOTIS e-Manual). Values are raw, in the item's `unit`.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def access(self) -> Access:
+        """
+        Access: READ (R) or READ_WRITE (RW).
+        """
+    @property
+    def address(self) -> int:
+        """
+        Address of the first byte.
+        """
+    @property
+    def area(self) -> Area:
+        """
+        Area: EEPROM (address < 64) or RAM.
+        """
+    @property
+    def initial(self) -> int:
+        """
+        Factory default raw value (after Factory Reset; at power-on for RAM).
+        """
+    @property
+    def limit(self) -> Limit:
+        """
+        Limit: the check against other items (Data Limit Error), if any.
+        """
+    @property
+    def max(self) -> int:
+        """
+        Largest valid raw value (Data Range Error above).
+        """
+    @property
+    def min(self) -> int:
+        """
+        Smallest valid raw value (Data Range Error below).
+        """
+    @property
+    def name(self) -> str:
+        """
+        e-Manual data name, e.g. 'Goal Position'.
+        """
+    @property
+    def signed(self) -> bool:
+        """
+        Whether the raw bytes are two's complement.
+        """
+    @property
+    def size(self) -> int:
+        """
+        Size in bytes: 1, 2 or 4.
+        """
+    @property
+    def unit(self) -> str:
+        """
+        e-Manual unit of one raw step, e.g. '0.229 rev/min'; '' if none.
+        """
+class Packet:
+    """
+    One CRC-valid packet found by parse(): instruction or status packet.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def data(self) -> bytes:
+        """
+        Data bytes of a status packet (after the error byte); the parameters of any other packet.
+        """
+    @property
+    def error(self) -> int:
+        """
+        Error byte of a status packet (0 if there is none).
+        """
+    @property
+    def id(self) -> int:
+        """
+        Packet ID (254 for broadcast instructions and fast-read replies).
+        """
+    @property
+    def instruction(self) -> int:
+        """
+        Instruction byte (0x55 for status packets).
+        """
+    @property
+    def is_status(self) -> bool:
+        """
+        Whether this is a status packet (instruction 0x55).
+        """
+    @property
+    def params(self) -> bytes:
+        """
+        Parameters, unstuffed; for a status packet the error byte comes first.
+        """
+    @property
+    def wire_size(self) -> int:
+        """
+        Bytes the packet took on the wire (with stuffing).
+        """
+class BusStats:
+    """
+    Counters of a Bus since it was opened (Bus.stats is a snapshot: diff two of them per interval).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def corrupt(self) -> int:
+        """
+        Attempts that ended in a corrupt reply.
+        """
+    @property
+    def retries(self) -> int:
+        """
+        Extra transmissions.
+        """
+    @property
+    def servo_errors(self) -> int:
+        """
+        Status packets with an error number.
+        """
+    @property
+    def stale(self) -> int:
+        """
+        Valid status packets ignored (other ID, wrong size).
+        """
+    @property
+    def timeouts(self) -> int:
+        """
+        Attempts that ended in a timeout.
+        """
+    @property
+    def transactions(self) -> int:
+        """
+        Calls that sent something.
+        """
+class ServoState:
+    """
+    Snapshot of one emulated servo (Emulator.state, Emulator.states).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def goal_position(self) -> int:
+        """
+        Goal Position (116), pulses.
+        """
+    @property
+    def goal_velocity(self) -> int:
+        """
+        Goal Velocity (104), 0.229 rev/min.
+        """
+    @property
+    def hardware_error(self) -> int:
+        """
+        Hardware Error Status (70): bits, e.g. 0x20 Overload Error.
+        """
+    @property
+    def id(self) -> int:
+        """
+        Servo ID.
+        """
+    @property
+    def mode(self) -> int:
+        """
+        Operating Mode (11): 1 velocity, 3 position, ...
+        """
+    @property
+    def model_number(self) -> int:
+        """
+        The model number it reports (1040 unless Emulator(models=...)).
+        """
+    @property
+    def position_rad(self) -> float:
+        """
+        Output angle in rad, 0 at position 2048.
+        """
+    @property
+    def present(self) -> bool:
+        """
+        False once it has left the bus (set_absent, 'vanish').
+        """
+    @property
+    def present_position(self) -> int:
+        """
+        Present Position (132), pulses (4096 per revolution).
+        """
+    @property
+    def present_velocity(self) -> int:
+        """
+        Present Velocity (128), 0.229 rev/min.
+        """
+    @property
+    def torque(self) -> bool:
+        """
+        Torque Enable (64).
+        """
+    @property
+    def torque_enables(self) -> int:
+        """
+        How often its torque went from 0 to 1 since the start.
+        """
+    @property
+    def velocity_rad_s(self) -> float:
+        """
+        Output velocity in rad/s.
+        """
+    @property
+    def watchdog_error(self) -> bool:
+        """
+        Whether the Bus Watchdog (98) expired.
+        """
+class EmulatorStats:
+    """
+    Counters of an Emulator since it started (Emulator.stats is a snapshot). Bytes are counted at the emulator's end of the pty.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def bytes_in(self) -> int:
+        """
+        Bytes received from the client.
+        """
+    @property
+    def bytes_out(self) -> int:
+        """
+        Bytes sent to the client.
+        """
+    @property
+    def corrupted(self) -> int:
+        """
+        Replies sent with a corrupted CRC.
+        """
+    @property
+    def dropped(self) -> int:
+        """
+        Replies dropped by fault injection.
+        """
+    @property
+    def garbage(self) -> int:
+        """
+        Garbage bursts sent.
+        """
+    @property
+    def late(self) -> int:
+        """
+        Replies sent late.
+        """
+    @property
+    def packets_in(self) -> int:
+        """
+        Valid instruction packets.
+        """
+    @property
+    def replies(self) -> int:
+        """
+        Status packets sent (a fast reply counts once).
+        """
+    @property
+    def rx_corrupted(self) -> int:
+        """
+        Instructions treated as received with a bad CRC (answered CRC Error).
+        """
 class Bus:
     """
     Master of a Dynamixel Protocol 2.0 bus on a serial port or pty.
@@ -15,8 +633,10 @@ class Bus:
         ...
     def action(self, id: typing.SupportsInt | typing.SupportsIndex = 254) -> None:
         ...
-    def broadcast_ping(self, timeout: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> list:
-        ...
+    def broadcast_ping(self, timeout: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> list[PingInfo]:
+        """
+        Broadcast Ping; list of PingInfo of the servos that answered within timeout s.
+        """
     def close(self) -> None:
         ...
     def factory_reset(self, id: typing.SupportsInt | typing.SupportsIndex, option: typing.SupportsInt | typing.SupportsIndex = 2) -> None:
@@ -25,9 +645,9 @@ class Bus:
         """
         Point Indirect Address first.. (1-based) at item `name`, so Indirect Data first.. stands for it.
         """
-    def ping(self, id: typing.SupportsInt | typing.SupportsIndex) -> dict:
+    def ping(self, id: typing.SupportsInt | typing.SupportsIndex) -> PingInfo:
         """
-        Ping; returns {id, model_number, firmware} or raises BusError.
+        Ping; returns a PingInfo (id, model_number, firmware) or raises BusError.
         """
     def read(self, id: typing.SupportsInt | typing.SupportsIndex, name: str) -> int:
         """
@@ -39,9 +659,9 @@ class Bus:
         ...
     def reg_write(self, id: typing.SupportsInt | typing.SupportsIndex, name: str, value: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
-    def scan(self, first: typing.SupportsInt | typing.SupportsIndex = 0, last: typing.SupportsInt | typing.SupportsIndex = 252) -> list:
+    def scan(self, first: typing.SupportsInt | typing.SupportsIndex = 0, last: typing.SupportsInt | typing.SupportsIndex = 252) -> list[PingInfo]:
         """
-        Pings every ID in [first, last]; list of the servos found.
+        Pings every ID in [first, last]; list of PingInfo of the servos found.
         """
     def sync_read(self, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], name: str, fast: bool = False) -> dict:
         """
@@ -75,8 +695,10 @@ class Bus:
     def last_sent(self) -> bytes:
         ...
     @property
-    def last_status(self) -> dict:
-        ...
+    def last_status(self) -> BusStatus:
+        """
+        BusStatus of the last call (also of one that raised BusError).
+        """
     @property
     def latency_timer_ms(self) -> int:
         ...
@@ -87,8 +709,10 @@ class Bus:
     def port(self) -> str:
         ...
     @property
-    def stats(self) -> dict:
-        ...
+    def stats(self) -> BusStats:
+        """
+        BusStats: a snapshot of the counters.
+        """
 class SyncReadGroup:
     """
     Per-cycle Fast Sync Read of a range, falling back to Sync Read.
@@ -146,10 +770,14 @@ class Emulator:
         ...
     def set_position(self, id: typing.SupportsInt | typing.SupportsIndex, rad: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
-    def state(self, id: typing.SupportsInt | typing.SupportsIndex) -> dict:
-        ...
-    def states(self) -> list:
-        ...
+    def state(self, id: typing.SupportsInt | typing.SupportsIndex) -> ServoState:
+        """
+        ServoState of servo `id`; ValueError if there is none.
+        """
+    def states(self) -> list[ServoState]:
+        """
+        ServoState of every servo, in chain order.
+        """
     def stop(self) -> None:
         ...
     @property
@@ -158,8 +786,10 @@ class Emulator:
         Device path of the pty.
         """
     @property
-    def stats(self) -> dict:
-        ...
+    def stats(self) -> EmulatorStats:
+        """
+        EmulatorStats: a snapshot of the counters.
+        """
     @property
     def time(self) -> float:
         ...
@@ -176,9 +806,9 @@ def bulk_write_packet(entries: collections.abc.Sequence[tuple[typing.SupportsInt
     """
     entries: list of (id, address, bytes).
     """
-def control_table() -> list:
+def control_table() -> list[Item]:
     """
-    The XH430-V350-R control table (ROBOTIS e-Manual): list of dicts.
+    The XH430-V350-R control table (ROBOTIS e-Manual): list of Item, by address.
     """
 def crc16(data: bytes) -> int:
     """
@@ -188,13 +818,13 @@ def factory_reset_packet(id: typing.SupportsInt | typing.SupportsIndex, option: 
     ...
 def fast_sync_read_packet(address: typing.SupportsInt | typing.SupportsIndex, length: typing.SupportsInt | typing.SupportsIndex, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> bytes:
     ...
-def item(name: str) -> dict:
+def item(name: str) -> Item:
     """
-    One item by name (any case; spaces or underscores).
+    One Item by name (any case; spaces or underscores); ValueError for an unknown name.
     """
-def parse(stream: bytes) -> list:
+def parse(stream: bytes) -> list[Packet]:
     """
-    Every CRC-valid packet in a byte stream, as dicts (id, instruction, params unstuffed, wire_size).
+    Every CRC-valid packet in a byte stream, in order: list of Packet (params unstuffed).
     """
 def ping_packet(id: typing.SupportsInt | typing.SupportsIndex) -> bytes:
     ...
