@@ -44,25 +44,25 @@ def inverse(a):
 class NumpyProblem:
     """The calibration residual in NumPy, over the free parameters."""
 
-    def __init__(self, samples: dict):
-        self.n = n = samples["n"]
-        c = samples["config"]
-        self.reading = np.asarray(samples["reading"])
-        self.measured = np.asarray(samples["measured"])
-        self.ms = np.asarray(samples["mocap_variance_scale"])
-        self.js = np.asarray(samples["joint_variance_scale"])
+    def __init__(self, samples: _core.calib.CalibrationSamples):
+        self.n = n = samples.n
+        c = samples.config
+        self.reading = samples.reading
+        self.measured = samples.measured
+        self.ms = samples.mocap_variance_scale
+        self.js = samples.joint_variance_scale
         self.cfg = c
-        self.full0 = np.concatenate([[c["link_length"]], c["yaw_offsets"], c["head_body"], c["tail_body"]])
+        self.full0 = np.concatenate([[c.link_length], c.yaw_offsets, c.head_body, c.tail_body])
         names = ["link_length"] + [f"yaw_offsets[{i}]" for i in range(n)] + \
                 [f"head_body[{i}]" for i in range(3)] + [f"tail_body[{i}]" for i in range(3)]
         self.names = names
-        self.free = np.array([nm not in samples["held"] for nm in names])
+        self.free = np.array([nm not in samples.held for nm in names])
         lo = np.full(n + 7, -np.inf)
         hi = np.full(n + 7, np.inf)
-        lo[0], hi[0] = c["link_length_bounds"]
-        lo[1:n + 1], hi[1:n + 1] = -c["yaw_offset_bound"], c["yaw_offset_bound"]
+        lo[0], hi[0] = c.link_length_bounds
+        lo[1:n + 1], hi[1:n + 1] = -c.yaw_offset_bound, c.yaw_offset_bound
         for b in (n + 1, n + 4):
-            lo[b:b + 2], hi[b:b + 2] = -c["body_position_bound"], c["body_position_bound"]
+            lo[b:b + 2], hi[b:b + 2] = -c.body_position_bound, c.body_position_bound
         self.bounds = (lo[self.free], hi[self.free])
         self.W = None
 
@@ -86,7 +86,7 @@ class NumpyProblem:
 
     def update_whitening(self, p):
         c = self.cfg
-        sp2, sy2 = c["sigma_position"] ** 2, c["sigma_yaw"] ** 2
+        sp2, sy2 = c.sigma_position ** 2, c.sigma_yaw ** 2
         m = self.measured[:, :2]
         jm = np.column_stack([-m[:, 1], m[:, 0]])
         N = len(m)
@@ -96,7 +96,7 @@ class NumpyProblem:
         S[:, 2, :2] = sy2 * jm
         S[:, 2, 2] = 2 * sy2
         S *= self.ms[:, None, None]
-        q2 = c["encoder_resolution"] ** 2 / 12 * self.js
+        q2 = c.encoder_resolution ** 2 / 12 * self.js
         base = self.predict(p)
         h = 1e-6
         for i in range(self.n):
@@ -114,7 +114,7 @@ class NumpyProblem:
         return np.einsum("kij,kj->ki", self.W, e).ravel()
 
 
-def scipy_fit(samples: dict):
+def scipy_fit(samples: _core.calib.CalibrationSamples):
     prob = NumpyProblem(samples)
     t0 = time.perf_counter()
     x = prob.full0[prob.free].copy()
@@ -138,10 +138,10 @@ def scipy_fit(samples: dict):
 
 def ceres_fit(config, mocap, joints):
     r = _core.calib.calibrate(str(config), str(mocap), str(joints))
-    e = r["estimate"]
-    p = np.concatenate([[e["link_length"]], e["yaw_offsets"], e["head_body"], e["tail_body"]])
-    s = np.concatenate([[r["link_length_sigma"]], r["yaw_offsets_sigma"], r["head_body_sigma"], r["tail_body_sigma"]])
-    return p, s, r["solve_seconds"], r["iterations"]
+    e = r.estimate
+    p = np.concatenate([[e.link_length], e.yaw_offsets, e.head_body, e.tail_body])
+    s = np.concatenate([[r.link_length_sigma], r.yaw_offsets_sigma, r.head_body_sigma, r.tail_body_sigma])
+    return p, s, r.solve_seconds, r.iterations
 
 
 def coverage(seeds: int, duration: float = 30.0) -> str:
@@ -157,12 +157,9 @@ def coverage(seeds: int, duration: float = 30.0) -> str:
             for seed in range(seeds):
                 mocap, joints = make_recording(d, truth, seed=2000 + seed, duration=duration)
                 r = _core.calib.calibrate(str(config), str(mocap), str(joints))
-                cal = dict(r["estimate"])
-                for k in ("link_length_sigma", "yaw_offsets_sigma", "head_body_sigma", "tail_body_sigma"):
-                    cal[k] = r[k]
-                zs += list(z_scores(cal, truth).values())
-                chi.append(r["reduced_chi2"])
-                frames.append(r["frames_used"])
+                zs += list(z_scores(r, truth).values())
+                chi.append(r.reduced_chi2)
+                frames.append(r.frames_used)
         zs = np.asarray(zs)
         lines.append(f"| {align} | {seeds} | {len(zs)} | {np.sqrt(np.mean(zs ** 2)):.3f} | "
                      f"{100 * np.mean(np.abs(zs) < 1):.1f} % | {100 * np.mean(np.abs(zs) < 3):.1f} % | "
@@ -202,7 +199,7 @@ def main(argv=None):
             zs = np.abs(ps - tp)[free] / ss[free]
             diff = np.abs(pc - ps)[free] / sc[free]
             sig_ratio = ss[free] / sc[free]
-            rows.append(dict(seed=seed, frames=len(samples["t"]), tc=tc, ts=ts, itc=itc, nfev=nfev,
+            rows.append(dict(seed=seed, frames=len(samples), tc=tc, ts=ts, itc=itc, nfev=nfev,
                              zc=zc.max(), zs=zs.max(), diff=diff.max(), sig=(sig_ratio.min(), sig_ratio.max()),
                              dl=(abs(pc[0] - tp[0]) * 1e6, abs(ps[0] - tp[0]) * 1e6),
                              cpu=(c1 - c0, c2 - c1)))

@@ -84,11 +84,13 @@ def test_a_config_can_include_the_result(take):
                    .replace("head_body = [0.0, 0.0", "#").replace("tail_body = [0.0, 0.0", "#")
                    .replace("[robot]", 'include = ["calib_inc.toml"]\n[robot]'))
     s = _core.calib.calibration_samples(str(inc), str(mocap), str(joints))
-    assert s["config"]["link_length"] == first["link_length"]  # the result is the next initial guess
-    assert s["config"]["min_frames"] == 200  # the including file's own keys still apply
+    assert s.config.link_length == first["link_length"]  # the result is the next initial guess
+    assert s.config.min_frames == 200  # the including file's own keys still apply
+    np.testing.assert_array_equal(s.config.yaw_offsets, first["yaw_offsets"])
     again = calibrate.run_calibration(inc, mocap, joints)
-    assert abs(again["estimate"]["link_length"] - first["link_length"]) < 0.01 * first["link_length_sigma"]
-    assert again["rms_position_initial"] == pytest.approx(again["rms_position"], rel=1e-3)
+    assert again.initial.link_length == first["link_length"]
+    assert abs(again.estimate.link_length - first["link_length"]) < 0.01 * first["link_length_sigma"]
+    assert again.rms_position_initial == pytest.approx(again.rms_position, rel=1e-3)
 
 
 def test_example_config_runs_and_a_wrong_gauge_value_warns(tmp_path, capsys):
@@ -133,10 +135,10 @@ def test_our_log_csv_is_accepted_as_the_joint_log(take, tmp_path):
     log.write_text("\n".join(out) + "\n")
     a = calibrate.run_calibration(config, mocap, joints)
     b = calibrate.run_calibration(config, mocap, log)
-    assert _core.calib.read_joint_log(str(log), n)["layout"] == "phi"
-    assert b["frames_used"] == a["frames_used"]
-    np.testing.assert_allclose(b["estimate"]["yaw_offsets"], a["estimate"]["yaw_offsets"], atol=1e-12)
-    assert b["estimate"]["link_length"] == pytest.approx(a["estimate"]["link_length"], rel=1e-12)
+    assert _core.calib.read_joint_log(str(log), n).layout == "phi"
+    assert b.frames_used == a.frames_used
+    np.testing.assert_allclose(b.estimate.yaw_offsets, a.estimate.yaw_offsets, atol=1e-12)
+    assert b.estimate.link_length == pytest.approx(a.estimate.link_length, rel=1e-12)
 
 
 def test_snakecpp_calibrate_console_script(take, tmp_path):
@@ -170,10 +172,7 @@ def test_robust_loss_rejects_mislabelled_frames(tmp_path):
     for loss in ("huber", "none"):
         config = write_config(tmp_path / f"robot_{loss}.toml", truth, extra=f'loss = "{loss}"\n')
         r = calibrate.run_calibration(config, mocap, joints)
-        cal = dict(r["estimate"])
-        for k in ("link_length_sigma", "yaw_offsets_sigma", "head_body_sigma", "tail_body_sigma"):
-            cal[k] = r[k]
-        worst[loss] = max(abs(z) for z in z_scores(cal, truth).values())
+        worst[loss] = max(abs(z) for z in z_scores(r, truth).values())
     assert worst["huber"] < 3, worst
     assert worst["none"] > 2 * worst["huber"], worst
 
@@ -245,10 +244,7 @@ def test_sigma_is_honest_over_seeds(tmp_path):
     for seed in range(8):
         mocap, joints = make_recording(tmp_path, truth, seed=1000 + seed, duration=30)
         r = calibrate.run_calibration(config, mocap, joints)
-        cal = dict(r["estimate"])
-        for k in ("link_length_sigma", "yaw_offsets_sigma", "head_body_sigma", "tail_body_sigma"):
-            cal[k] = r[k]
-        zs += list(z_scores(cal, truth).values())
+        zs += list(z_scores(r, truth).values())
     zs = np.asarray(zs)
     rms = float(np.sqrt(np.mean(zs ** 2)))
     assert len(zs) == 8 * (truth.n + 5)

@@ -25,17 +25,17 @@ def test_reader_recovers_the_generated_poses(tmp_path):
     truth = Truth()
     take, joints = make_recording(tmp_path, truth, seed=5, duration=5)
     d = _core.calib.read_motive_csv(str(take), "y", "snake_head", "snake_tail")
-    assert d["format_version"] == "1.25"
-    assert d["rigid_bodies"] == ["snake_head", "snake_tail"]
-    t = np.asarray(d["time"])
+    assert d.format_version == "1.25"
+    assert d.rigid_bodies == ["snake_head", "snake_tail"]
+    t = d.time
     assert len(t) == 600
     hb = compose(true_head(t), np.array(truth.head_body)[None, :].repeat(len(t), 0))
-    v = np.asarray(d["head"]["valid"])
+    v = d.head.valid
     assert 0.97 * len(t) < v.sum() < len(t)
-    err = np.asarray(d["head"]["x"])[v] - hb[v, 0]
+    err = d.head.x[v] - hb[v, 0]
     assert 0.7e-3 < err.std() < 1.3e-3  # the 1 mm noise, in metres after the millimetre conversion
-    yaw_err = (np.asarray(d["head"]["yaw"])[v] - hb[v, 2] + np.pi) % (2 * np.pi) - np.pi
+    yaw_err = (d.head.yaw[v] - hb[v, 2] + np.pi) % (2 * np.pi) - np.pi
     assert math.radians(0.07) < yaw_err.std() < math.radians(0.13)
     log = _core.calib.read_joint_log(str(joints), truth.n)
-    assert log["layout"] == "joint"
-    assert np.asarray(log["yaw"]).shape == (249, truth.n)
+    assert log.layout == "joint"
+    assert log.yaw.shape == (249, truth.n)

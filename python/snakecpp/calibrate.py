@@ -13,8 +13,8 @@ writes ``calib.toml`` (a ``[calibration]`` table that a config can ``include``) 
 From Python::
 
     from snakecpp import calibrate
-    result = calibrate.run_calibration("robot.toml", "take.csv", "joints.csv")
-    result["estimate"]["link_length"], result["link_length_sigma"]
+    result = calibrate.run_calibration("robot.toml", "take.csv", "joints.csv")   # a CalibrationResult
+    result.estimate.link_length, result.link_length_sigma
     calibrate.plot_residuals(result, "residuals.png")
 
 The model, the residual and the gauge are described in docs/calibration.md.
@@ -32,15 +32,21 @@ from . import _core
 __all__ = ["add_parser", "main", "run", "run_calibration", "plot_residuals"]
 
 
-def run_calibration(config: str | Path, mocap: str | Path, joints: str | Path) -> dict[str, Any]:
-    """Runs the Ceres calibration and returns its result (see ``snakecpp._core.calib.calibrate``).
+def run_calibration(config: str | Path, mocap: str | Path, joints: str | Path) -> _core.calib.CalibrationResult:
+    """Runs the Ceres calibration and returns its ``snakecpp._core.calib.CalibrationResult``.
 
-    Raises ValueError naming the problem for a bad config, a bad file or a fit that cannot run.
+    Its attributes: ``estimate`` and ``initial`` (``CalibrationParameters``: ``link_length``, ``yaw_offsets``,
+    ``head_body``, ``tail_body``), ``link_length_sigma``, ``yaw_offsets_sigma``, ``head_body_sigma``,
+    ``tail_body_sigma``, ``names``, ``covariance``, ``reduced_chi2``, ``sigma_scale``, ``rms_position[_initial]``,
+    ``rms_yaw[_initial]``, ``frames_used``, ``frames_dropped``, ``mocap_frames``, ``mocap_occluded``, ``t``,
+    ``residual_initial``, ``residual_final``, ``held``, ``head_gauge``, ``tail_gauge``, ``iterations``,
+    ``solve_seconds``, ``solver_report``, ``warnings``, ``toml`` (metres and radians; ``help()`` of the class has
+    each one's unit). Raises ValueError naming the problem for a bad config, a bad file or a fit that cannot run.
     """
     return _core.calib.calibrate(str(config), str(mocap), str(joints))
 
 
-def plot_residuals(result: dict[str, Any], path: str | Path) -> Path:
+def plot_residuals(result: _core.calib.CalibrationResult, path: str | Path) -> Path:
     """Draws the residuals (tail body in the head body frame) before and after the fit into ``path``."""
     import matplotlib
 
@@ -48,9 +54,9 @@ def plot_residuals(result: dict[str, Any], path: str | Path) -> Path:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    t = np.asarray(result["t"])
-    r0 = np.asarray(result["residual_initial"])
-    r1 = np.asarray(result["residual_final"])
+    t = result.t
+    r0 = result.residual_initial
+    r1 = result.residual_final
     fig, axes = plt.subplots(3, 1, figsize=(9, 8), constrained_layout=True)
     labels = ("x [mm]", "y [mm]", "yaw [deg]")
     scale = (1e3, 1e3, 180 / math.pi)
@@ -64,7 +70,7 @@ def plot_residuals(result: dict[str, Any], path: str | Path) -> Path:
         ax.grid(alpha=0.3)
     axes[0].set_title(
         f"Calibration residuals, predicted - measured tail body pose in the head body frame "
-        f"({result['frames_used']} frames, reduced chi^2 {result['reduced_chi2']:.3g})", fontsize=9)
+        f"({result.frames_used} frames, reduced chi^2 {result.reduced_chi2:.3g})", fontsize=9)
     axes[-1].set_xlabel("t [s]")
     path = Path(path)
     fig.savefig(path, dpi=110)
@@ -91,30 +97,30 @@ def run(args: argparse.Namespace) -> int:
         return 2
     out = Path(args.out)
     try:
-        out.write_text(result["toml"])
+        out.write_text(result.toml)
     except OSError as e:
         print(f"snakecpp calibrate: error: cannot write {out}: {e}", file=sys.stderr)
         return 2
-    for w in result["warnings"]:
+    for w in result.warnings:
         print(f"snakecpp calibrate: warning: {w}", file=sys.stderr)
     plot = None
     if not args.no_plot:
         plot = Path(args.plot) if args.plot else out.with_name(out.stem + "_residuals.png")
         plot_residuals(result, plot)
     if not args.quiet:
-        est = result["estimate"]
+        est = result.estimate
         deg = 180 / math.pi
-        print(f"snakecpp calibrate: {result['frames_used']} frames used, {result['frames_dropped']} dropped; "
-              f"residual RMS {result['rms_position'] * 1e3:.3f} mm / {result['rms_yaw'] * deg:.3f} deg "
-              f"(initial {result['rms_position_initial'] * 1e3:.3f} mm / {result['rms_yaw_initial'] * deg:.3f} deg)")
-        print(f"  link_length = {est['link_length']:.6f} +- {result['link_length_sigma']:.6f} m")
-        for i, (v, s) in enumerate(zip(est["yaw_offsets"], result["yaw_offsets_sigma"])):
+        print(f"snakecpp calibrate: {result.frames_used} frames used, {result.frames_dropped} dropped; "
+              f"residual RMS {result.rms_position * 1e3:.3f} mm / {result.rms_yaw * deg:.3f} deg "
+              f"(initial {result.rms_position_initial * 1e3:.3f} mm / {result.rms_yaw_initial * deg:.3f} deg)")
+        print(f"  link_length = {est.link_length:.6f} +- {result.link_length_sigma:.6f} m")
+        for i, (v, s) in enumerate(zip(est.yaw_offsets, result.yaw_offsets_sigma)):
             print(f"  yaw_offsets[{i}] = {v * deg:+.4f} +- {s * deg:.4f} deg")
-        for name in ("head_body", "tail_body"):
-            v, s = est[name], result[name + "_sigma"]
+        for v, s, name in ((est.head_body, result.head_body_sigma, "head_body"),
+                           (est.tail_body, result.tail_body_sigma, "tail_body")):
             print(f"  {name} = ({v[0] * 1e3:+.2f} +- {s[0] * 1e3:.2f} mm, {v[1] * 1e3:+.2f} +- {s[1] * 1e3:.2f} mm, "
                   f"{v[2] * deg:+.3f} +- {s[2] * deg:.3f} deg)")
-        print(f"  held (gauge included): {', '.join(result['held'])}")
+        print(f"  held (gauge included): {', '.join(result.held)}")
         print(f"  wrote {out}" + (f" and {plot}" if plot else ""))
     return 0
 

@@ -18,10 +18,15 @@ Used by the calibration tests and by bench/bench_calib.py.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:  # the oracle itself does not use the core
+    from snakecpp._core import calib
 
 
 @dataclass
@@ -177,8 +182,17 @@ def write_config(path: Path, truth: Truth = Truth(), extra: str = "", head_name:
     return path
 
 
-def z_scores(cal: dict, truth: Truth) -> dict[str, float]:
-    """(estimate - truth) / sigma of every calibrated parameter with sigma > 0."""
+def z_scores(cal: Mapping[str, Any] | calib.CalibrationResult, truth: Truth) -> dict[str, float]:
+    """(estimate - truth) / sigma of every calibrated parameter with sigma > 0.
+
+    ``cal`` is either the [calibration] table of a calib.toml as ``tomllib`` reads it, or the
+    ``snakecpp._core.calib.CalibrationResult`` of ``snakecpp.calibrate.run_calibration``.
+    """
+    if not isinstance(cal, Mapping):
+        r = cal
+        cal = {name: getattr(r.estimate, name) for name in ("link_length", "yaw_offsets", "head_body", "tail_body")}
+        cal.update({name + "_sigma": getattr(r, name + "_sigma")
+                    for name in ("link_length", "yaw_offsets", "head_body", "tail_body")})
     z = {}
     pairs = [("link_length", cal["link_length"], truth.link_length, cal["link_length_sigma"])]
     for i in range(truth.n):
