@@ -34,12 +34,19 @@
 /// one row against `snakecpp simulate`. Every other column has the same meaning.
 ///
 /// No allocation per cycle: the controller, the groups, the log and the timing arrays are sized at start.
+///
+/// Inside, run() is its parts in order: start_up (the pose source, JointBus::start), reach_start_shape (home(), or
+/// the start_tolerance check), begin_experiment (t = 0), cycle(k) for each step, end_experiment. Whichever part
+/// ends the run, shut_down follows it: one way out, so that no refusal or fault can skip the safe stop or leave the
+/// log open. A part that ends the run sets LoopResult::cause; the state the parts share is sized before anything is
+/// written to the servos, so that the cycle never allocates.
 #include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <unistd.h>
@@ -131,321 +138,398 @@ class FirmwareLoop {
   /// Runs the start-up checks and the experiment, then the safe stop. `stop` (may be null) is polled every cycle
   /// and during the sleep: a signal handler stores the signal number there.
   LoopResult run(const volatile std::sig_atomic_t* stop = nullptr) {
-    LoopResult res;
-    const double wall0 = monotonic_now();
-    const int n = cfg_.robot.n;
-    res.steps_planned = cfg_.steps();
-    res.dt = cfg_.control.dt;
-    res.realtime = clock_.realtime();
-    res.homing.enabled = bus_cfg_.homing;
-    ControlLoop<PlanarModeld> loop(planar_loop_spec(cfg_));
-    // The columns of `snakecpp simulate` (its kinematic engine adds the centre of mass of the links).
-    // [bus] log_thread: rows go through a preallocated ring to a writer thread (firmware/log_ring.hpp), so the
-    // loop neither formats nor calls write(); otherwise they are formatted and flushed here, after the command.
-    std::unique_ptr<LogRing> ring;
-    std::unique_ptr<LogWriter> inline_log;
-    const LogLayout layout = log_layout(loop.model(), {"x_com", "y_com"});
-    if (bus_cfg_.log_thread) ring = std::make_unique<LogRing>(out_dir_ + "/log.csv", layout);
-    else inline_log = std::make_unique<LogWriter>(out_dir_ + "/log.csv", layout);
-    std::vector<double> extra(2, 0.0);
-    FaultLog faults(out_dir_ + "/faults.csv");
-    const auto steps = static_cast<std::size_t>(res.steps_planned);
-    std::vector<double> lateness(steps, 0.0), cycle(steps, 0.0), pose_t(steps, 0.0), compute(steps, 0.0),
-        bus(steps, 0.0), log_t(steps, 0.0);
-    VectorN<double> pitch_goal = VectorN<double>::Zero(n - 1);
-    auto& port = joints_.bus().port();
+    Run r(cfg_, bus_cfg_, clock_.realtime(), out_dir_);
+    if (start_up(r, stop) && reach_start_shape(r, stop)) {
+      begin_experiment(r);
+      for (int k = 0; k < r.res.steps_planned; ++k)
+        if (!cycle(r, k, stop)) break;
+      end_experiment(r, stop);
+    }
+    shut_down(r);
+    return std::move(r.res);
+  }
 
-    // ---- start-up: nothing moves before every check passed ----
-    // The head pose first: no pose stream, nothing is written to the servos.
+ private:
+  /// One run's state, shared by its parts. Everything a cycle touches is sized here, before anything is sent to
+  /// the servos, so that the cycle itself never allocates.
+  struct Run {
+    Run(const config::Config& cfg, const BusConfig& bus, bool realtime, const std::string& out_dir)
+        : loop(planar_loop_spec(cfg)),
+          // The columns of `snakecpp simulate` (its kinematic engine adds the centre of mass of the links).
+          // [bus] log_thread: rows go through a preallocated ring to a writer thread (firmware/log_ring.hpp), so
+          // the cycle neither formats nor calls write(); otherwise they are formatted and flushed in the cycle,
+          // after the command.
+          ring(bus.log_thread ? std::make_unique<LogRing>(out_dir + "/log.csv", layout(loop)) : nullptr),
+          inline_log(bus.log_thread ? nullptr : std::make_unique<LogWriter>(out_dir + "/log.csv", layout(loop))),
+          faults(out_dir + "/faults.csv"),
+          lateness(steps(cfg), 0.0), cycle_time(steps(cfg), 0.0), pose_time(steps(cfg), 0.0),
+          compute_time(steps(cfg), 0.0), bus_time(steps(cfg), 0.0), log_time(steps(cfg), 0.0),
+          pitch_goal(VectorN<double>::Zero(cfg.robot.n - 1)),
+          row(loop.record()) {
+      res.steps_planned = cfg.steps();
+      res.dt = cfg.control.dt;
+      res.realtime = realtime;
+      res.homing.enabled = bus.homing;
+    }
+    static std::size_t steps(const config::Config& cfg) { return static_cast<std::size_t>(cfg.steps()); }
+    static LogLayout layout(const ControlLoop<PlanarModeld>& l) { return log_layout(l.model(), {"x_com", "y_com"}); }
+
+    LoopResult res;                          ///< what the run did so far
+    const double wall0 = monotonic_now();    ///< start of run() [s]
+    ControlLoop<PlanarModeld> loop;          ///< the controller
+    std::unique_ptr<LogRing> ring;           ///< log.csv through the writer thread ([bus] log_thread)
+    std::unique_ptr<LogWriter> inline_log;   ///< log.csv formatted in the cycle (otherwise)
+    std::vector<double> extra = std::vector<double>(2, 0.0);  ///< x_com, y_com of the current row
+    FaultLog faults;                         ///< faults.csv
+    std::vector<double> lateness, cycle_time, pose_time, compute_time, bus_time, log_time;  ///< per cycle [s]
+    VectorN<double> pitch_goal;              ///< the pitch goals of the current mode
+    StepRecord row;                          ///< the row being logged (a fixed-capacity copy)
+    bool safe_stop_due = false;              ///< start-up may have written to the servos
+    // From begin_experiment() on:
+    std::size_t bytes_written0 = 0, bytes_read0 = 0;  ///< port counters at cycle 0
+    dynamixel::BusStats prev;                ///< driver counters after the last read (recovered faults)
+    std::size_t prev_fallbacks = 0;          ///< fast-read fallbacks after the last read
+    int consecutive_missed = 0;              ///< missed deadlines in a row
+    std::size_t prev_rejected = 0;           ///< so that rejections before the first cycle get their row too
+    double next_progress = 0;                ///< when the progress line is due [s, monotonic]
+    char msg[512];                           ///< the stop message being formatted
+  };
+
+  /// Start-up, before anything moves. The head pose comes first: with no pose stream nothing at all is written
+  /// to the servos. Then JointBus::start. False (r.res.cause and message set) when the run must not go on.
+  bool start_up(Run& r, const volatile std::sig_atomic_t* stop) {
     if (!source_.wait_ready(mocap_.startup_timeout, stop)) {
       char buf[512];
       if (stop && *stop) {
         const bool term = *stop == SIGTERM;
         std::snprintf(buf, sizeof buf, "%s while waiting for the first head pose", term ? "SIGTERM" : "SIGINT");
-        res.cause = term ? StopCause::kSigterm : StopCause::kSigint;
+        r.res.cause = term ? StopCause::kSigterm : StopCause::kSigint;
       } else {
         std::snprintf(buf, sizeof buf,
                       "start refused: the %s head pose source gave no valid pose within [mocap] startup_timeout = "
                       "%.3f s (%zu datagrams rejected%s%s)",
                       source_.name(), mocap_.startup_timeout, source_.rejected(), *source_.last_reject() ? "; " : "",
                       source_.last_reject());
-        res.cause = StopCause::kPoseSource;
+        r.res.cause = StopCause::kPoseSource;
       }
-      res.message = buf;
-      faults.note(0, 0, "start", "pose_source", buf);
-      res.faults = faults.rows();
-      finish(res, wall0);
-      return res;
+      r.res.message = buf;
+      r.faults.note(0, 0, "start", "pose_source", buf);
+      return false;
     }
     try {
       joints_.start();
     } catch (const StartError& e) {
-      res.cause = e.cause;
-      res.message = e.what();
-      faults.note(0, 0, "start", e.cause == StopCause::kWrongModel ? "wrong_model" : "refused", e.what());
-      res.faults = faults.rows();
+      r.res.cause = e.cause;
+      r.res.message = e.what();
+      r.faults.note(0, 0, "start", e.cause == StopCause::kWrongModel ? "wrong_model" : "refused", e.what());
       // A servo of another model gets nothing written (its control table may differ): no safe stop needed,
       // nothing was switched on.
-      if (e.cause != StopCause::kWrongModel) res.safe_stop = joints_.safe_stop();
-      finish(res, wall0);
-      return res;
+      r.safe_stop_due = e.cause != StopCause::kWrongModel;
+      return false;
     }
-    const RobotState init = loop.initial_state();
-    if (bus_cfg_.homing) {
-      // ---- the homing move: to [initial] phi and the first mode's lift pattern, before the experiment's clock ----
-      if (!home(init, stop, faults, res)) {
-        res.faults = faults.rows();
-        res.safe_stop = joints_.safe_stop();
-        finish(res, wall0);
-        return res;
-      }
-    } else {
-      for (int i = 0; i < n; ++i) {
-        const double d = joints_.phi()(i) - init.phi(i);
-        if (std::abs(d) > bus_cfg_.start_tolerance) {
-          res.cause = StopCause::kStartRefused;
-          char buf[256];
-          std::snprintf(buf, sizeof buf,
-                        "start refused: %s is at %.3f rad, [initial] phi[%d] = %.3f rad: more than [bus] "
-                        "start_tolerance = %.3f rad apart (put the robot in its initial shape, or set [bus] homing)",
-                        joints_.map().describe(JointMap::yaw_index(i)).c_str(), joints_.phi()(i), i, init.phi(i),
-                        bus_cfg_.start_tolerance);
-          res.message = buf;
-          faults.note(0, 0, "start", "refused", buf);
-          res.faults = faults.rows();
-          res.safe_stop = joints_.safe_stop();
-          finish(res, wall0);
-          return res;
-        }
-      }
-    }
-    const std::size_t bw0 = port.bytes_written(), br0 = port.bytes_read();
-    clock_.start();
-    source_.start(joints_.phi(), clock_.now());
-    dynamixel::BusStats prev = joints_.bus().stats();
-    std::size_t prev_fallbacks = joints_.read_group().fallbacks();
-    int consecutive_missed = 0;
-    std::size_t prev_rejected = 0;  // so that rejections before the first cycle get their row too
-    double next_progress = 0;
-    char msg[512];
-    StepRecord row = loop.record();
-
-    auto stop_reason = [&](StopCause c, const std::string& m) {
-      res.cause = c;
-      res.message = m;
-    };
-    // Log every transient fault the driver met during a successful call (retries, fallbacks).
-    auto note_recovered = [&](double t, int k, const char* phase, const dynamixel::BusStatus& st) {
-      const dynamixel::BusStats& now = joints_.bus().stats();
-      const bool faulted = now.retries != prev.retries || now.timeouts != prev.timeouts || now.corrupt != prev.corrupt;
-      const std::size_t fb = joints_.read_group().fallbacks();
-      if (fb != prev_fallbacks) {
-        dynamixel::BusStatus s = st;
-        s.fault = now.timeouts != prev.timeouts ? dynamixel::Fault::kTimeout : dynamixel::Fault::kCorrupt;
-        faults.write(t, k, phase, "fallback_to_sync_read", s);
-      } else if (faulted || st.attempts > 1) {
-        dynamixel::BusStatus s = st;
-        s.fault = now.timeouts != prev.timeouts ? dynamixel::Fault::kTimeout : dynamixel::Fault::kCorrupt;
-        faults.write(t, k, phase, "retried", s);
-      }
-      prev = now;
-      prev_fallbacks = fb;
-    };
-    auto classify = [&](const dynamixel::BusStatus& st) {
-      if (st.fault == dynamixel::Fault::kTimeout) return StopCause::kServoLost;
-      return StopCause::kBusFault;
-    };
-    auto describe_id = [&](int id) {
-      const int s = joints_.map().slot_of(id);
-      return s >= 0 ? joints_.map().describe(s) : (id == dynamixel::kBroadcastId ? std::string("the bus") : "servo " + std::to_string(id));
-    };
-
-    int k = 0;
-    for (; k < res.steps_planned; ++k) {
-      if (stop && *stop) break;
-      lateness[static_cast<std::size_t>(k)] = clock_.wait(k, stop);
-      if (stop && *stop) break;
-      const double t_wake = monotonic_now();
-      const double t = clock_.now();
-      // 2. read
-      dynamixel::BusStatus st = joints_.read();
-      if (!st.ok()) {
-        faults.write(t, k, "read", "failed", st);
-        std::snprintf(msg, sizeof msg, "step %d (t = %.3f s): reading the joints failed after %d attempts: %s: %s", k,
-                      k * res.dt, st.attempts, describe_id(st.id).c_str(), st.message().c_str());
-        stop_reason(classify(st), msg);
-        break;
-      }
-      note_recovered(t, k, "read", st);
-      const int alert = joints_.alert_slot();
-      if (st.alert() || alert >= 0) {
-        faults.write(t, k, "read", "alert", st);
-        std::snprintf(msg, sizeof msg,
-                      "step %d (t = %.3f s): %s reports a hardware error (alert bit; read Hardware Error Status, "
-                      "address 70, and reboot it)",
-                      k, k * res.dt, alert >= 0 ? joints_.map().describe(alert).c_str() : describe_id(st.id).c_str());
-        stop_reason(StopCause::kHardwareError, msg);
-        break;
-      }
-      const VectorN<double>& phi = joints_.phi();
-      if (bus_cfg_.yaw_limit > 0) {
-        int bad = -1;
-        for (int i = 0; i < n; ++i)
-          if (std::abs(phi(i)) > bus_cfg_.yaw_limit) bad = i;
-        if (bad >= 0) {
-          std::snprintf(msg, sizeof msg, "step %d (t = %.3f s): phi_%d = %.3f rad is beyond [bus] yaw_limit = %.3f", k,
-                        k * res.dt, bad, phi(bad), bus_cfg_.yaw_limit);
-          faults.note(t, k, "read", "joint_limit", msg);
-          stop_reason(StopCause::kJointLimit, msg);
-          break;
-        }
-      }
-      const double t_read = monotonic_now();
-      // 3. pose
-      source_.observe_joints(phi, t);
-      const mocap::PoseSample& pose = source_.latest();
-      const double t_pose = monotonic_now();
-      if (!pose.valid || t - pose.stamp > mocap_.stale_timeout) {
-        std::snprintf(msg, sizeof msg,
-                      "step %d (t = %.3f s): the head pose from the %s source is %.3f s old, more than [mocap] "
-                      "stale_timeout = %.3f s",
-                      k, k * res.dt, source_.name(), pose.valid ? t - pose.stamp : t, mocap_.stale_timeout);
-        faults.note(t, k, "pose", "stale", msg);
-        stop_reason(StopCause::kStalePose, msg);
-        break;
-      }
-      const std::size_t rejected = source_.rejected();
-      if (rejected != prev_rejected) {  // rare: a row per cycle that saw rejections, the count in the result
-        prev_rejected = rejected;
-        faults.note(t, k, "pose", "rejected", source_.last_reject());
-        if (mocap_.max_rejected > 0 && rejected >= static_cast<std::size_t>(mocap_.max_rejected)) {
-          std::snprintf(msg, sizeof msg,
-                        "step %d (t = %.3f s): %zu head pose datagrams rejected, [mocap] max_rejected = %d (last: %s)",
-                        k, k * res.dt, rejected, mocap_.max_rejected, source_.last_reject());
-          faults.note(t, k, "pose", "max_rejected", msg);
-          stop_reason(StopCause::kPoseSource, msg);
-          break;
-        }
-      }
-      // 4. control
-      const StepRecord& rec = loop.step(pose.head, phi);
-      if (!rec.u.allFinite()) {
-        std::snprintf(msg, sizeof msg, "step %d (t = %.3f s): the controller produced a non-finite input (not sent)", k,
-                      k * res.dt);
-        faults.note(t, k, "control", "bad_command", msg);
-        stop_reason(StopCause::kBadCommand, msg);
-        break;
-      }
-      lift_pattern(n, rec.grounded, bus_cfg_.lift_angle, pitch_goal);
-      const double t_ctl = monotonic_now();
-      // 5. write
-      st = joints_.write(rec.u, pitch_goal);
-      if (!st.ok()) {
-        faults.write(t, k, "write", "failed", st);
-        std::snprintf(msg, sizeof msg, "step %d (t = %.3f s): the command write failed: %s", k, k * res.dt,
-                      st.message().c_str());
-        stop_reason(StopCause::kBusFault, msg);
-        break;
-      }
-      source_.commanded(rec.grounded);
-      const double t_sent = monotonic_now();
-      // 6. log
-      try {
-        row = rec;  // fixed-capacity copy, no allocation
-        row.slip = source_.slip();
-        const Vector2<double> com = loop.model().centre_of_mass(pose.head, phi);
-        extra[0] = com(0);
-        extra[1] = com(1);
-        if (ring) {
-          if (!ring->push(row, {extra[0], extra[1]})) {
-            stop_reason(StopCause::kLogError, "log.csv: " + ring->error());
-            break;
-          }
-        } else {
-          inline_log->write(row, extra);
-        }
-      } catch (const std::exception& e) {
-        stop_reason(StopCause::kLogError, std::string("log.csv: ") + e.what());
-        break;
-      }
-      const double t_logged = monotonic_now();
-      res.steps_done = k + 1;
-      const auto kk = static_cast<std::size_t>(k);
-      cycle[kk] = t_sent - t_wake;
-      pose_t[kk] = t_pose - t_read;
-      compute[kk] = t_ctl - t_pose;
-      bus[kk] = (t_read - t_wake) + (t_sent - t_ctl);
-      log_t[kk] = t_logged - t_sent;
-      if (clock_.realtime()) {
-        if (clock_.now() > clock_.deadline(k + 1)) {
-          ++res.missed;
-          ++consecutive_missed;
-          res.max_consecutive_missed = std::max(res.max_consecutive_missed, consecutive_missed);
-          if (consecutive_missed >= bus_cfg_.max_missed) {
-            std::snprintf(msg, sizeof msg,
-                          "step %d (t = %.3f s): %d consecutive cycles missed their %.1f ms deadline ([bus] "
-                          "max_missed = %d)",
-                          k, k * res.dt, consecutive_missed, 1e3 * res.dt, bus_cfg_.max_missed);
-            faults.note(t, k, "timing", "missed_deadlines", msg);
-            stop_reason(StopCause::kMissedDeadlines, msg);
-            break;
-          }
-        } else {
-          consecutive_missed = 0;
-        }
-      }
-      if (progress_ && t_sent >= next_progress) {
-        next_progress = t_sent + 0.25;
-        const double e = std::hypot(rec.error(0), rec.error(1)), ek = std::hypot(rec.error(3), rec.error(4));
-        std::fprintf(stderr, "\rsnake-controller: step %d/%d  t = %7.2f s  |e_h| = %6.1f mm  |e_k| = %6.1f mm  missed %d  faults %d ",
-                     k + 1, res.steps_planned, rec.t, 1e3 * e, 1e3 * ek, res.missed, faults.rows());
-      }
-    }
-    if (stop && *stop && res.cause == StopCause::kFinished) {
-      const bool term = *stop == SIGTERM;
-      std::snprintf(msg, sizeof msg, "%s at step %d (t = %.3f s)", term ? "SIGTERM" : "SIGINT", res.steps_done,
-                    res.steps_done * res.dt);
-      faults.note(clock_.now(), res.steps_done, "stop", term ? "sigterm" : "sigint", msg);
-      stop_reason(term ? StopCause::kSigterm : StopCause::kSigint, msg);
-    }
-    if (progress_) std::fputc('\n', stderr);
-    // Bytes of the cycles only (the safe stop's packets are not a cycle's).
-    const std::size_t bw1 = port.bytes_written(), br1 = port.bytes_read();
-    // ---- the safe stop, whatever the cause ----
-    res.safe_stop = joints_.safe_stop();
-    if (ring) {
-      ring->close();  // drains every row pushed
-      if (res.cause == StopCause::kFinished && !ring->error().empty()) {
-        res.cause = StopCause::kLogError;
-        res.message = "log.csv: " + ring->error();
-      }
-    } else {
-      try {
-        inline_log->close();
-      } catch (const std::exception& e) {
-        if (res.cause == StopCause::kFinished) {
-          res.cause = StopCause::kLogError;
-          res.message = std::string("log.csv: ") + e.what();
-        }
-      }
-    }
-    const std::size_t done = static_cast<std::size_t>(res.steps_done);
-    res.lateness = TimingSummary::of(lateness, done);
-    res.cycle = TimingSummary::of(cycle, done);
-    res.pose = TimingSummary::of(pose_t, done);
-    res.compute = TimingSummary::of(compute, done);
-    res.bus = TimingSummary::of(bus, done);
-    res.log = TimingSummary::of(log_t, done);
-    if (done) {
-      res.bytes_written_per_cycle = static_cast<double>(bw1 - bw0) / static_cast<double>(done);
-      res.bytes_read_per_cycle = static_cast<double>(br1 - br0) / static_cast<double>(done);
-    }
-    res.faults = faults.rows();
-    finish(res, wall0);
-    return res;
+    r.safe_stop_due = true;
+    return true;
   }
 
- private:
+  /// The experiment's t = 0 must be at its start shape: the homing move brings the robot there ([bus] homing),
+  /// or, without it, the robot must already stand within [bus] start_tolerance. False (r.res set) if it is not.
+  bool reach_start_shape(Run& r, const volatile std::sig_atomic_t* stop) {
+    const RobotState init = r.loop.initial_state();
+    if (bus_cfg_.homing) return home(init, stop, r.faults, r.res);
+    for (int i = 0; i < cfg_.robot.n; ++i) {
+      const double d = joints_.phi()(i) - init.phi(i);
+      if (std::abs(d) > bus_cfg_.start_tolerance) {
+        r.res.cause = StopCause::kStartRefused;
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "start refused: %s is at %.3f rad, [initial] phi[%d] = %.3f rad: more than [bus] "
+                      "start_tolerance = %.3f rad apart (put the robot in its initial shape, or set [bus] homing)",
+                      joints_.map().describe(JointMap::yaw_index(i)).c_str(), joints_.phi()(i), i, init.phi(i),
+                      bus_cfg_.start_tolerance);
+        r.res.message = buf;
+        r.faults.note(0, 0, "start", "refused", buf);
+        return false;
+      }
+    }
+    return true;
+  }
+
+  /// Starts the experiment's clock (t = 0, cycle 0) at the start shape, and takes the counters the cycles are
+  /// measured against: only the cycles' bytes and faults count, not the start-up's or the homing move's.
+  void begin_experiment(Run& r) {
+    auto& port = joints_.bus().port();
+    r.bytes_written0 = port.bytes_written();
+    r.bytes_read0 = port.bytes_read();
+    clock_.start();
+    source_.start(joints_.phi(), clock_.now());
+    r.prev = joints_.bus().stats();
+    r.prev_fallbacks = joints_.read_group().fallbacks();
+  }
+
+  /// One cycle k, the numbered steps of the file comment, in that order: the write follows the read as closely
+  /// as the controller allows, the log comes after the write so that it never delays a command. False when the
+  /// run must end (r.res.cause set, except on the stop flag: end_experiment() names the signal).
+  bool cycle(Run& r, int k, const volatile std::sig_atomic_t* stop) {
+    const auto kk = static_cast<std::size_t>(k);
+    if (stop && *stop) return false;
+    // 1. wait
+    r.lateness[kk] = clock_.wait(k, stop);
+    if (stop && *stop) return false;
+    const double t_wake = monotonic_now();
+    const double t = clock_.now();
+    // 2. read
+    if (!read_joints(r, k, t)) return false;
+    const VectorN<double>& phi = joints_.phi();
+    const double t_read = monotonic_now();
+    // 3. pose
+    source_.observe_joints(phi, t);
+    const mocap::PoseSample& pose = source_.latest();
+    const double t_pose = monotonic_now();
+    if (!check_pose(r, k, t, pose)) return false;
+    // 4. control
+    const StepRecord& rec = r.loop.step(pose.head, phi);
+    if (!rec.u.allFinite()) {
+      std::snprintf(r.msg, sizeof r.msg, "step %d (t = %.3f s): the controller produced a non-finite input (not sent)",
+                    k, k * r.res.dt);
+      r.faults.note(t, k, "control", "bad_command", r.msg);
+      set_cause(r, StopCause::kBadCommand, r.msg);
+      return false;
+    }
+    lift_pattern(cfg_.robot.n, rec.grounded, bus_cfg_.lift_angle, r.pitch_goal);
+    const double t_ctl = monotonic_now();
+    // 5. write
+    const dynamixel::BusStatus st = joints_.write(rec.u, r.pitch_goal);
+    if (!st.ok()) {
+      r.faults.write(t, k, "write", "failed", st);
+      std::snprintf(r.msg, sizeof r.msg, "step %d (t = %.3f s): the command write failed: %s", k, k * r.res.dt,
+                    st.message().c_str());
+      set_cause(r, StopCause::kBusFault, r.msg);
+      return false;
+    }
+    source_.commanded(rec.grounded);
+    const double t_sent = monotonic_now();
+    // 6. log
+    if (!log_row(r, rec, pose.head, phi)) return false;
+    const double t_logged = monotonic_now();
+    r.res.steps_done = k + 1;
+    r.cycle_time[kk] = t_sent - t_wake;
+    r.pose_time[kk] = t_pose - t_read;
+    r.compute_time[kk] = t_ctl - t_pose;
+    r.bus_time[kk] = (t_read - t_wake) + (t_sent - t_ctl);
+    r.log_time[kk] = t_logged - t_sent;
+    if (!meet_deadline(r, k, t)) return false;
+    if (progress_ && t_sent >= r.next_progress) {
+      r.next_progress = t_sent + 0.25;
+      const double e = std::hypot(rec.error(0), rec.error(1)), ek = std::hypot(rec.error(3), rec.error(4));
+      std::fprintf(stderr, "\rsnake-controller: step %d/%d  t = %7.2f s  |e_h| = %6.1f mm  |e_k| = %6.1f mm  missed %d  faults %d ",
+                   k + 1, r.res.steps_planned, rec.t, 1e3 * e, 1e3 * ek, r.res.missed, r.faults.rows());
+    }
+    return true;
+  }
+
+  /// Step 2: one read of every joint, then what must stop the run before its angles reach the controller: a
+  /// read the retries did not clear, a hardware alert, a yaw joint past [bus] yaw_limit. Faults that the retries
+  /// did clear are only logged. False when the run must end (r.res set).
+  bool read_joints(Run& r, int k, double t) {
+    const dynamixel::BusStatus st = joints_.read();
+    if (!st.ok()) {
+      r.faults.write(t, k, "read", "failed", st);
+      std::snprintf(r.msg, sizeof r.msg, "step %d (t = %.3f s): reading the joints failed after %d attempts: %s: %s", k,
+                    k * r.res.dt, st.attempts, describe_id(st.id).c_str(), st.message().c_str());
+      set_cause(r, classify(st), r.msg);
+      return false;
+    }
+    note_recovered(r, t, k, "read", st);
+    const int alert = joints_.alert_slot();
+    if (st.alert() || alert >= 0) {
+      r.faults.write(t, k, "read", "alert", st);
+      std::snprintf(r.msg, sizeof r.msg,
+                    "step %d (t = %.3f s): %s reports a hardware error (alert bit; read Hardware Error Status, "
+                    "address 70, and reboot it)",
+                    k, k * r.res.dt, alert >= 0 ? joints_.map().describe(alert).c_str() : describe_id(st.id).c_str());
+      set_cause(r, StopCause::kHardwareError, r.msg);
+      return false;
+    }
+    const VectorN<double>& phi = joints_.phi();
+    if (bus_cfg_.yaw_limit > 0) {
+      int bad = -1;
+      for (int i = 0; i < cfg_.robot.n; ++i)
+        if (std::abs(phi(i)) > bus_cfg_.yaw_limit) bad = i;
+      if (bad >= 0) {
+        std::snprintf(r.msg, sizeof r.msg, "step %d (t = %.3f s): phi_%d = %.3f rad is beyond [bus] yaw_limit = %.3f",
+                      k, k * r.res.dt, bad, phi(bad), bus_cfg_.yaw_limit);
+        r.faults.note(t, k, "read", "joint_limit", r.msg);
+        set_cause(r, StopCause::kJointLimit, r.msg);
+        return false;
+      }
+    }
+    return true;
+  }
+
+  /// Step 3's checks: the controller must not steer on a head pose older than [mocap] stale_timeout, nor go on
+  /// when the pose stream keeps sending datagrams that are rejected ([mocap] max_rejected). False when the run
+  /// must end (r.res set).
+  bool check_pose(Run& r, int k, double t, const mocap::PoseSample& pose) {
+    if (!pose.valid || t - pose.stamp > mocap_.stale_timeout) {
+      std::snprintf(r.msg, sizeof r.msg,
+                    "step %d (t = %.3f s): the head pose from the %s source is %.3f s old, more than [mocap] "
+                    "stale_timeout = %.3f s",
+                    k, k * r.res.dt, source_.name(), pose.valid ? t - pose.stamp : t, mocap_.stale_timeout);
+      r.faults.note(t, k, "pose", "stale", r.msg);
+      set_cause(r, StopCause::kStalePose, r.msg);
+      return false;
+    }
+    const std::size_t rejected = source_.rejected();
+    if (rejected != r.prev_rejected) {  // rare: a row per cycle that saw rejections, the count in the result
+      r.prev_rejected = rejected;
+      r.faults.note(t, k, "pose", "rejected", source_.last_reject());
+      if (mocap_.max_rejected > 0 && rejected >= static_cast<std::size_t>(mocap_.max_rejected)) {
+        std::snprintf(r.msg, sizeof r.msg,
+                      "step %d (t = %.3f s): %zu head pose datagrams rejected, [mocap] max_rejected = %d (last: %s)",
+                      k, k * r.res.dt, rejected, mocap_.max_rejected, source_.last_reject());
+        r.faults.note(t, k, "pose", "max_rejected", r.msg);
+        set_cause(r, StopCause::kPoseSource, r.msg);
+        return false;
+      }
+    }
+    return true;
+  }
+
+  /// Step 6: the row of log.csv (the centre of mass as its extra columns). With the ring, a copy without
+  /// formatting or syscall; a writer that cannot keep up ends the run rather than losing rows. False on a log
+  /// error (r.res set).
+  bool log_row(Run& r, const StepRecord& rec, const Vector3<double>& head, const VectorN<double>& phi) {
+    try {
+      r.row = rec;  // fixed-capacity copy, no allocation
+      r.row.slip = source_.slip();
+      const Vector2<double> com = r.loop.model().centre_of_mass(head, phi);
+      r.extra[0] = com(0);
+      r.extra[1] = com(1);
+      if (r.ring) {
+        if (!r.ring->push(r.row, {r.extra[0], r.extra[1]})) {
+          set_cause(r, StopCause::kLogError, "log.csv: " + r.ring->error());
+          return false;
+        }
+      } else {
+        r.inline_log->write(r.row, r.extra);
+      }
+    } catch (const std::exception& e) {
+      set_cause(r, StopCause::kLogError, std::string("log.csv: ") + e.what());
+      return false;
+    }
+    return true;
+  }
+
+  /// Real time only: a cycle that ends after the next deadline is missed, and [bus] max_missed in a row end the
+  /// run (the servos would move on ever older commands). Virtual time has no deadlines to miss.
+  bool meet_deadline(Run& r, int k, double t) {
+    if (!clock_.realtime()) return true;
+    if (clock_.now() > clock_.deadline(k + 1)) {
+      ++r.res.missed;
+      ++r.consecutive_missed;
+      r.res.max_consecutive_missed = std::max(r.res.max_consecutive_missed, r.consecutive_missed);
+      if (r.consecutive_missed >= bus_cfg_.max_missed) {
+        std::snprintf(r.msg, sizeof r.msg,
+                      "step %d (t = %.3f s): %d consecutive cycles missed their %.1f ms deadline ([bus] "
+                      "max_missed = %d)",
+                      k, k * r.res.dt, r.consecutive_missed, 1e3 * r.res.dt, bus_cfg_.max_missed);
+        r.faults.note(t, k, "timing", "missed_deadlines", r.msg);
+        set_cause(r, StopCause::kMissedDeadlines, r.msg);
+        return false;
+      }
+    } else {
+      r.consecutive_missed = 0;
+    }
+    return true;
+  }
+
+  /// After the last cycle: a stop flag that ended the cycles becomes the run's cause (with its row in
+  /// faults.csv); a cause a cycle already set stands.
+  void end_experiment(Run& r, const volatile std::sig_atomic_t* stop) {
+    if (stop && *stop && r.res.cause == StopCause::kFinished) {
+      const bool term = *stop == SIGTERM;
+      std::snprintf(r.msg, sizeof r.msg, "%s at step %d (t = %.3f s)", term ? "SIGTERM" : "SIGINT", r.res.steps_done,
+                    r.res.steps_done * r.res.dt);
+      r.faults.note(clock_.now(), r.res.steps_done, "stop", term ? "sigterm" : "sigint", r.msg);
+      set_cause(r, term ? StopCause::kSigterm : StopCause::kSigint, r.msg);
+    }
+    if (progress_) std::fputc('\n', stderr);
+  }
+
+  /// The end of every run, whatever the cause: the safe stop first (whenever start-up may have written to the
+  /// servos), then the log drained and closed — the servos must not wait for the disk — then the summary.
+  void shut_down(Run& r) {
+    // Bytes of the cycles only (the safe stop's packets are not a cycle's).
+    auto& port = joints_.bus().port();
+    const std::size_t bw1 = port.bytes_written(), br1 = port.bytes_read();
+    if (r.safe_stop_due) r.res.safe_stop = joints_.safe_stop();
+    if (r.ring) {
+      r.ring->close();  // drains every row pushed
+      if (r.res.cause == StopCause::kFinished && !r.ring->error().empty()) {
+        r.res.cause = StopCause::kLogError;
+        r.res.message = "log.csv: " + r.ring->error();
+      }
+    } else {
+      try {
+        r.inline_log->close();
+      } catch (const std::exception& e) {
+        if (r.res.cause == StopCause::kFinished) {
+          r.res.cause = StopCause::kLogError;
+          r.res.message = std::string("log.csv: ") + e.what();
+        }
+      }
+    }
+    const std::size_t done = static_cast<std::size_t>(r.res.steps_done);
+    r.res.lateness = TimingSummary::of(r.lateness, done);
+    r.res.cycle = TimingSummary::of(r.cycle_time, done);
+    r.res.pose = TimingSummary::of(r.pose_time, done);
+    r.res.compute = TimingSummary::of(r.compute_time, done);
+    r.res.bus = TimingSummary::of(r.bus_time, done);
+    r.res.log = TimingSummary::of(r.log_time, done);
+    if (done) {
+      r.res.bytes_written_per_cycle = static_cast<double>(bw1 - r.bytes_written0) / static_cast<double>(done);
+      r.res.bytes_read_per_cycle = static_cast<double>(br1 - r.bytes_read0) / static_cast<double>(done);
+    }
+    r.res.faults = r.faults.rows();
+    finish(r.res, r.wall0);
+  }
+
+  /// Logs every transient fault the driver met during a successful call (retries, fallbacks): the run goes on,
+  /// but a bus that needs retries is worth knowing about.
+  void note_recovered(Run& r, double t, int k, const char* phase, const dynamixel::BusStatus& st) {
+    const dynamixel::BusStats& now = joints_.bus().stats();
+    const bool faulted = now.retries != r.prev.retries || now.timeouts != r.prev.timeouts || now.corrupt != r.prev.corrupt;
+    const std::size_t fb = joints_.read_group().fallbacks();
+    if (fb != r.prev_fallbacks) {
+      dynamixel::BusStatus s = st;
+      s.fault = now.timeouts != r.prev.timeouts ? dynamixel::Fault::kTimeout : dynamixel::Fault::kCorrupt;
+      r.faults.write(t, k, phase, "fallback_to_sync_read", s);
+    } else if (faulted || st.attempts > 1) {
+      dynamixel::BusStatus s = st;
+      s.fault = now.timeouts != r.prev.timeouts ? dynamixel::Fault::kTimeout : dynamixel::Fault::kCorrupt;
+      r.faults.write(t, k, phase, "retried", s);
+    }
+    r.prev = now;
+    r.prev_fallbacks = fb;
+  }
+
+  /// A servo that times out after every retry is lost (exit 5); any other failure is a bus fault (exit 4).
+  static StopCause classify(const dynamixel::BusStatus& st) {
+    if (st.fault == dynamixel::Fault::kTimeout) return StopCause::kServoLost;
+    return StopCause::kBusFault;
+  }
+
+  /// The joint of a servo ID for the messages ("the bus" for the broadcast ID, a bare ID for a stranger).
+  std::string describe_id(int id) const {
+    const int s = joints_.map().slot_of(id);
+    return s >= 0 ? joints_.map().describe(s) : (id == dynamixel::kBroadcastId ? std::string("the bus") : "servo " + std::to_string(id));
+  }
+
+  static void set_cause(Run& r, StopCause c, const std::string& m) {
+    r.res.cause = c;
+    r.res.message = m;
+  }
+
   /// The homing move (firmware/homing.hpp) on the loop's clock and bus. Returns false with res.cause / message
   /// set when it failed (bus trouble, a hardware alert, a signal, or the time limit); the caller runs the safe stop.
   bool home(const RobotState& init, const volatile std::sig_atomic_t* stop, FaultLog& faults, LoopResult& res) {
@@ -518,6 +602,7 @@ class FirmwareLoop {
     return true;
   }
 
+  /// The driver's counters as the safe stop left them (its own retries count), and the run's wall time.
   void finish(LoopResult& res, double wall0) {
     res.bus_stats = joints_.bus().stats();
     res.fast_read = joints_.read_group().uses_fast();
