@@ -54,6 +54,9 @@ snakecpp_add_test(test_firmware_units test_firmware_units.cpp)
 target_link_libraries(test_firmware_units PRIVATE snakecpp_config)
 snakecpp_add_test(test_firmware_loop test_firmware_loop.cpp)
 target_link_libraries(test_firmware_loop PRIVATE snakecpp_config)
+# No allocation in the firmware loop's cycle after setup (its own executable: it replaces operator new and malloc).
+snakecpp_add_test(test_firmware_alloc test_firmware_alloc.cpp)
+target_link_libraries(test_firmware_alloc PRIVATE snakecpp_config)
 # The UDP head pose source (SNKP datagrams): the checks, and the source on a localhost socket.
 snakecpp_add_test(test_firmware_mocap test_firmware_mocap.cpp)
 # Optional libFuzzer build of the same target (clang only): cmake -DSNAKECPP_LIBFUZZER=ON -DCMAKE_CXX_COMPILER=clang++
