@@ -178,6 +178,60 @@ TEST(Redundancy, FastPathIsEquation9) {
   }
 }
 
+// The two paths of eq. (9) side by side, through the steps of namespace two_point on two workspaces: where G is well
+// conditioned, the fast path (Cholesky factor of G) and the SVD path (pseudo-inverse of Bt) give the same main input,
+// redundant direction, V_u, eta and min s(Bt); with more grounded wheels than joints allow (n_sigma + 3 > n) the
+// fast path refuses and the SVD path reports that Bt has no full row rank.
+TEST(Redundancy, FastAndSvdPathsAgree) {
+  const int n = 9;
+  PlanarModeld m(n, kL);
+  ControllerGains g;
+  g.ku(2) = 0.4;  // V_{u,3} from det(G) on the fast path, from the singular values on the SVD path
+  TwoPointControllerData fast(m), svd(m);
+  const auto modes = candidate_modes(n, n - 1, ModeRules{});
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1.3, 1.3);
+  Vector6<double> r;
+  r << 0.02, -0.01, 0.05, -0.03, 0.01, 0.08;
+  int compared = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    VectorN<double> phi(n);
+    for (int i = 0; i < n; ++i) phi(i) = U(rng);
+    const Vector3<double> head(0.1, -0.2, U(rng));
+    const Grounded mode = modes[(trial * 5) % modes.size()];
+    // want_eta = true with k_{u,3} > 0 is the SVD path's own case (the first version's gradient), so eta is
+    // compared with k_{u,3} = 0 below; here V_u with its V_{u,3} term.
+    if (!two_point::evaluate_fast(m, n - 1, g, fast, head, phi, mode, false, false)) continue;
+    two_point::evaluate_svd(m, n - 1, g, svd, head, phi, mode, false);
+    ++compared;
+    EXPECT_NEAR(fast.V_u, svd.V_u, 1e-10 * std::max(1.0, std::abs(svd.V_u))) << "trial " << trial;
+    EXPECT_NEAR(fast.s_min_B, svd.s_min_B, 1e-10) << "trial " << trial;
+    ControllerGains g0 = g;
+    g0.ku(2) = 0;
+    ASSERT_TRUE(two_point::evaluate_fast(m, n - 1, g0, fast, head, phi, mode, true, false));
+    two_point::evaluate_svd(m, n - 1, g0, svd, head, phi, mode, true);
+    EXPECT_LT((fast.eta - svd.eta).norm(), 1e-12 * std::max(1.0, svd.eta.norm())) << "trial " << trial;
+    fast.rhs.noalias() = fast.At * r;
+    svd.rhs.noalias() = svd.At * r;
+    two_point::fast_input(fast, true);
+    EXPECT_TRUE(two_point::svd_input(g0, svd, true)) << "trial " << trial;
+    EXPECT_LT((fast.u0 - svd.u0).norm(), 1e-8 * (1 + svd.u0.norm())) << "trial " << trial;
+    EXPECT_LT((fast.null - svd.null).norm(), 1e-8 * (1 + svd.null.norm())) << "trial " << trial;
+    // The redundant direction lies in null(Bt).
+    EXPECT_LT((svd.Bt * svd.null).norm(), 1e-9 * (1 + svd.eta.norm())) << "trial " << trial;
+  }
+  EXPECT_GT(compared, 20) << "the fast path must have been taken for the comparison to mean anything";
+
+  Grounded all;
+  for (int i = 0; i < n; ++i) all.set(i);
+  const Vector3<double> head(0, 0, kPi<double>);
+  EXPECT_FALSE(two_point::evaluate_fast(m, n - 1, g, fast, head, paper_phi(), all, true, false));
+  EXPECT_FALSE(two_point::evaluate(m, n - 1, g, svd, head, paper_phi(), all, true, false));
+  EXPECT_EQ(svd.s_min_B, 0.0);
+  svd.rhs.noalias() = svd.At * r;
+  EXPECT_FALSE(two_point::svd_input(g, svd, true));
+}
+
 // A target that drives the head sideways fast makes eq. (9) push joints past the limit; the clamped input keeps
 // phi + u dt inside phi_lim - margin and, while the QP is feasible, still satisfies Bt u = At r exactly.
 TEST(Redundancy, ClampedInputHoldsTheJointLimits) {
