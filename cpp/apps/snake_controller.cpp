@@ -23,6 +23,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "snakecpp/io/config/config.hpp"
@@ -165,21 +166,22 @@ void write_result(const std::string& path, const snakecpp::firmware::LoopResult&
                "\"servo_errors\": %zu, \"stale\": %zu},\n",
                s.transactions, s.retries, s.timeouts, s.corrupt, s.servo_errors, s.stale);
   std::fprintf(f, "  \"fast_read\": %s,\n  \"fallbacks\": %zu,\n", r.fast_read ? "true" : "false", r.fallbacks);
-  std::fprintf(f, "  \"safe_stop\": {\"zero_sent\": %s, \"broadcast_sent\": %s, \"confirmed\": ",
+  std::fprintf(f, "  \"safe_stop\": {\"zero_sent\": %s, \"broadcast_sent\": %s",
                r.safe_stop.zero_sent ? "true" : "false", r.safe_stop.broadcast_sent ? "true" : "false");
-  write_ids(f, r.safe_stop.confirmed);
-  std::fprintf(f, ", \"unconfirmed\": ");
-  write_ids(f, r.safe_stop.unconfirmed);
-  // Yaw servos whose Goal Velocity read back 0 after the stop, those it could not be confirmed for, and those
-  // whose expired Bus Watchdog had made their goal read-only (cleared once torque was off; JointBus::safe_stop).
-  std::fprintf(f, ", \"velocity_confirmed\": ");
-  write_ids(f, r.safe_stop.velocity_confirmed);
-  std::fprintf(f, ", \"velocity_unconfirmed\": ");
-  write_ids(f, r.safe_stop.velocity_unconfirmed);
-  std::fprintf(f, ", \"watchdog_cleared\": ");
-  write_ids(f, r.safe_stop.watchdog_cleared);
-  std::fprintf(f, ", \"watchdog_expired\": ");
-  write_ids(f, r.safe_stop.watchdog_expired);
+  // Servos whose torque-off was confirmed or not; yaw servos whose Goal Velocity read back 0 after the stop, those it
+  // could not be confirmed for, and those whose expired Bus Watchdog had made their goal read-only (cleared once
+  // torque was off; JointBus::safe_stop).
+  const std::pair<const char*, const std::vector<int>*> id_lists[] = {
+      {"confirmed", &r.safe_stop.confirmed},
+      {"unconfirmed", &r.safe_stop.unconfirmed},
+      {"velocity_confirmed", &r.safe_stop.velocity_confirmed},
+      {"velocity_unconfirmed", &r.safe_stop.velocity_unconfirmed},
+      {"watchdog_cleared", &r.safe_stop.watchdog_cleared},
+      {"watchdog_expired", &r.safe_stop.watchdog_expired}};
+  for (const auto& [key, ids] : id_lists) {
+    std::fprintf(f, ", \"%s\": ", key);
+    write_ids(f, *ids);
+  }
   std::fprintf(f, "},\n");
   std::fprintf(f,
                "  \"homing\": {\"enabled\": %s, \"done\": %s, \"steps\": %d, \"duration\": %.4f, \"start_error\": %.6f, "
