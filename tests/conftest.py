@@ -34,3 +34,20 @@ def installed_program(name: str) -> str:
     if not found:
         raise RuntimeError(f"{name} is not installed (pip install . puts it next to python)")
     return found
+
+
+# One of bench/studies/robustness.py's random targets (seed 1, number 0): reachable as a pose, with a large turn on
+# the way. Under the paper's eq. (20) on examples/tracking.toml it latches (tests/test_reselect_on_stop.py).
+RANDOM_TARGET_0 = ("[target]\ntype = \"linear\"\nt_end = 120.0\nw_e = [0.009457299760205373, 0.3603709570607483, "
+                   "-1.1179055465305456, -1.0569703118405809, 0.8605921513130079, 0.09881376047136808]\n")
+
+
+def tracking_variant(tmp_path: Path, name: str, control: str, target: str = RANDOM_TARGET_0):
+    """examples/tracking.toml with `control` lines in [control] and `target`, simulated in kinematics into
+    tmp_path/name: (summary, log)."""
+    from snakecpp.experiment import simulate
+    from snakecpp.logs import read_log
+
+    path = tmp_path / f"{name}.toml"
+    path.write_text(f'include = ["{EXAMPLES / "tracking.toml"}"]\n[control]\n{control}\n{target}')
+    return simulate(path, tmp_path / name, progress=False), read_log(tmp_path / name)

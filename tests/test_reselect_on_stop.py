@@ -1,24 +1,12 @@
 """[control] reselect_on_stop: a step stopped by eq. (20) selects again at once among the modes it does not stop.
 
 Without it, eq. (20) holds u = 0 while the target moves on; the growing error keeps |u| past u_lim in every mode,
-so the robot never moves again (the latch). The target below is one of bench/studies/robustness.py's random targets
-(seed 1, number 0): reachable as a pose, with a large turn on the way.
+so the robot never moves again (the latch). The target is conftest.RANDOM_TARGET_0, one of
+bench/studies/robustness.py's random targets (seed 1, number 0): reachable as a pose, with a large turn on the way.
 """
 import numpy as np
 
-from snakecpp.experiment import simulate
-from snakecpp.logs import read_log
-
-from conftest import EXAMPLES
-
-RANDOM_TARGET_0 = ("[target]\ntype = \"linear\"\nt_end = 120.0\nw_e = [0.009457299760205373, 0.3603709570607483, "
-                   "-1.1179055465305456, -1.0569703118405809, 0.8605921513130079, 0.09881376047136808]\n")
-
-
-def variant(tmp_path, name: str, control: str, target: str = RANDOM_TARGET_0):
-    path = tmp_path / f"{name}.toml"
-    path.write_text(f'include = ["{EXAMPLES / "tracking.toml"}"]\n[control]\n{control}\n{target}')
-    return simulate(path, tmp_path / name, progress=False), read_log(tmp_path / name)
+from conftest import tracking_variant as variant
 
 
 def test_without_reselection_a_stop_zeroes_u(tmp_path):

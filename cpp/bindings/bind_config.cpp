@@ -43,7 +43,11 @@ void bind_config(py::module_& m) {
       .def_readonly("scale_redundant", &ControllerGains::scale_redundant)
       .def_readonly("joint_limit", &ControllerGains::joint_limit)
       .def_readonly("limit_margin", &ControllerGains::limit_margin)
-      .def_readonly("limit_gain", &ControllerGains::limit_gain);
+      .def_readonly("limit_gain", &ControllerGains::limit_gain)
+      .def_property_readonly("constraint", [](const ControllerGains& g) { return std::string(to_string(g.constraint)); },
+                             "eq. (20) past u_lim: 'stop' (the paper) or 'scale'")
+      .def_readonly("catch_up", &ControllerGains::catch_up, "scale: catch-up gain of the reference time [1/s]")
+      .def_readonly("max_rate", &ControllerGains::max_rate, "scale: the fastest rate of the reference time");
 
   // The 3D gains live in snakecpp._core.spatial with the rest of the 3D model, but are bound here, before
   // [control] which holds them: a signature can only name a type bound before it.
@@ -65,6 +69,16 @@ void bind_config(py::module_& m) {
         .def_readwrite("c_phi", &SpatialGains::c_phi)
         .def_readwrite("u_lim", &SpatialGains::u_lim)
         .def_readwrite("fd_step", &SpatialGains::fd_step)
+        .def_property(
+            "constraint", [](const SpatialGains& g) { return std::string(to_string(g.constraint)); },
+            [](SpatialGains& g, const std::string& v) {
+              if (v != "stop" && v != "scale")
+                throw py::value_error("constraint = '" + v + "' is not allowed: need 'stop' or 'scale'");
+              g.constraint = v == "scale" ? InputConstraint::scale : InputConstraint::stop;
+            },
+            "eq. (20) past u_lim: 'stop' (the paper) or 'scale'")
+        .def_readwrite("catch_up", &SpatialGains::catch_up, "scale: catch-up gain of the reference time [1/s]")
+        .def_readwrite("max_rate", &SpatialGains::max_rate, "scale: the fastest rate of the reference time")
         .def("validate", &SpatialGains::validate);
   }
 

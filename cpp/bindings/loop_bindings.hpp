@@ -24,7 +24,7 @@ void bind_control_input(py::module_& m, const char* name) {
                              "eq. (9) before the input constraint [rad/s]")
       .def_readonly("stopped", &In::stopped, "u was zeroed (by eq. 20, singularity or a non-finite value)")
       .def_property_readonly("status", [](const In& r) { return std::string(to_string(r.status)); },
-                             "ok, input_limit, singular, non_finite or limited")
+                             "ok, input_limit, singular, non_finite, limited or scaled")
       .def_property_readonly("error", [](const In& r) { return Eigen::VectorXd(r.error); },
                              "w_d - w, angles wrapped (6 planar, 12 in 3D)")
       .def_readonly("V_u", &In::V_u, "subtask cost of eq. (12)")
@@ -32,6 +32,7 @@ void bind_control_input(py::module_& m, const char* name) {
       .def_readonly("s_min_A", &In::s_min_A, "smallest singular value of At (NaN unless k_m1 > 0, planar)")
       .def_readonly("s_min_B", &In::s_min_B, "smallest singular value of Bt")
       .def_readonly("active_limits", &In::active_limits, "redundancy = clamped: joint bounds active in the QP")
+      .def_readonly("scale", &In::scale, "u = scale * u_raw: 1, < 1 when scaled to u_lim, 0 when stopped")
       .def("__repr__", [name](const In& r) {
         return std::string(name) + "(status=" + to_string(r.status) + ", stopped=" + (r.stopped ? "True" : "False") +
                ", |u|=" + std::to_string(r.u.norm()) + ")";
@@ -45,6 +46,7 @@ void bind_step_record(py::module_& m, const char* name) {
   py::class_<R>(m, name, "One control step: one row of log.csv (docs/logs.md).")
       .def_readonly("step", &R::step, "step index k")
       .def_readonly("t", &R::t, "time k dt [s]")
+      .def_readonly("t_ref", &R::t_ref, "the time the target was read at: t, or behind it under constraint = 'scale' [s]")
       .def_property_readonly("w", [](const R& r) { return Eigen::VectorXd(r.w); },
                              "measured regulated variables (head, second point), angles wrapped")
       .def_property_readonly("w_d", [](const R& r) { return Eigen::VectorXd(r.w_d); }, "target, angles wrapped")

@@ -110,6 +110,8 @@ def summarize(log: Log, *, candidates: int | None = None, joint_limit: float = m
     Errors after ``settle_time`` seconds are reported separately (the paper's criterion skips the start). Position
     errors are the components of w's positions (planar e_0, e_1, e_3, e_4; 3D e_0..2, e_6..8), angle errors the rest.
     ``longest_stop`` [s] is the longest run of steps stopped by eq. (20) (a stop the robot recovers from is short).
+    Under ``[control] constraint = "scale"`` the log has ``t_ref``, the time the target was read at; ``max_lag`` and
+    ``final_lag`` [s] are the largest and the last t - t_ref (0 without the column: the reference is t itself).
     """
     t = log["t"]
     e = log.errors
@@ -155,6 +157,8 @@ def summarize(log: Log, *, candidates: int | None = None, joint_limit: float = m
         "fraction_stopped": float(stopped.mean()) if len(t) else 0.0,
         "longest_stop": float(max((b - a for a, b in stops), default=0) * dt),
         "max_slip": float(log["slip"].max()) if "slip" in log and len(t) else None,
+        "max_lag": float(np.max(t - log["t_ref"])) if "t_ref" in log and len(t) else 0.0,
+        "final_lag": float(t[-1] - log["t_ref"][-1]) if "t_ref" in log and len(t) else 0.0,
         "wall_time": wall_time,
     }
     if "x_obj" in log and len(t):

@@ -26,11 +26,21 @@
 
 namespace snakecpp {
 
-/// The loop's own extra columns: with the support condition on, how many candidates passed it at the last selection.
+/// The loop's own extra columns: with the support condition on, how many candidates passed it at the last selection;
+/// under constraint = "scale", the reference time t_ref.
 template <class Model>
 std::vector<std::string> loop_extra_columns(const ControlLoop<Model>& loop) {
-  if (loop.filter().enabled()) return {"candidates_ok"};
-  return {};
+  std::vector<std::string> c;
+  if (loop.filter().enabled()) c.push_back("candidates_ok");
+  if (loop.scales_reference()) c.push_back("t_ref");
+  return c;
+}
+
+/// The values of loop_extra_columns(loop) for record `rec`, into out[0..).
+template <class Model>
+void loop_extras(const ControlLoop<Model>& loop, const typename ControlLoop<Model>::Record& rec, double* out) {
+  if (loop.filter().enabled()) *out++ = rec.candidates_ok;
+  if (loop.scales_reference()) *out++ = rec.t_ref;
 }
 
 /// The log layout of `loop` driving `engine`: the loop's extra columns, then the engine's.
@@ -69,7 +79,7 @@ int run_experiment(ControlLoop<Model>& loop, Engine<Model>& engine, LogWriter& l
     const auto& rec = with_point ? loop.step(head, q, point) : loop.step(head, q);
     if (!rec.u.allFinite()) throw std::runtime_error("step " + std::to_string(k) + ": non-finite input (not sent)");
     loop.set_slip(engine.apply(rec.u, rec.grounded, dt));
-    if (loop_extra) extra[0] = rec.candidates_ok;
+    loop_extras(loop, rec, extra.data());
     if (extra.size() > loop_extra) engine.extras(extra.data() + loop_extra);
     log.write(rec, extra.data(), extra.size());
     if (progress && every > 0 && ((k + 1) % every == 0 || k + 1 == steps)) progress(k + 1, steps);

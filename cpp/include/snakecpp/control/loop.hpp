@@ -22,10 +22,13 @@
 /// One step k (t = k dt):
 ///   1. at k mod round(t_sigma / dt) = 0: the candidates that pass the mode filter compete; the one of largest J
 ///      (eq. 19; with no horizon, V_m of eq. 17) is selected;
-///   2. w_d(t), w_d_dot(t) from the target; u of eq. (9) with the input constraint (20);
-///   3. `[control] reselect_on_stop`: when eq. (20) stops this step, the allowed candidates whose input it does not
-///      stop compete at once, and the best one runs this step (the t_sigma grid stays). Without it, the paper's
-///      rule: u = 0 until the next selection.
+///   2. w_d, w_d_dot from the target at the reference time t_ref; u of eq. (9) with the input constraint (20);
+///   3. `[control] reselect_on_stop`: when this step is stopped (or scaled, under constraint = "scale"), the
+///      allowed candidates whose input is neither compete at once, and the best one runs this step (the t_sigma
+///      grid stays). Without it, the paper's rule: u = 0 until the next selection.
+/// The reference time is t under `[control] constraint = "stop"` (the paper's eq. 20: u = 0 past u_lim). Under
+/// `constraint = "scale"` eq. (20) scales u to u_lim and t_ref advances by the same fraction of dt, catching up its
+/// lag when the input has room (control/reference_time.hpp says why); the record carries t_ref.
 /// When the engine also measures the second control point (a mocap marker on the tail), the controller's error is
 /// taken against that measurement instead of the forward kinematics of the measured joints: the target is shifted
 /// by (forward kinematics - measured) before eq. (9), so the error is w_d - w_measured.
@@ -41,6 +44,7 @@
 #include "snakecpp/control/mode_filter.hpp"
 #include "snakecpp/control/mode_selection.hpp"
 #include "snakecpp/control/model_traits.hpp"
+#include "snakecpp/control/reference_time.hpp"
 
 namespace snakecpp {
 
@@ -50,6 +54,7 @@ struct StepRecordT {
   using W = Eigen::Matrix<double, Dim, 1>;
   int step = 0;                  ///< step index k
   double t = 0;                  ///< time k dt [s]
+  double t_ref = 0;              ///< the time the target was read at: t, or behind it under constraint = "scale" [s]
   double dt = 0;                 ///< the control period [s]
   W w = W::Zero();               ///< measured regulated variables (head, second point), angles wrapped
   W w_d = W::Zero();             ///< target, angles wrapped
@@ -111,6 +116,8 @@ class ControlLoop {
     if (!(spec_.settings.dt > 0) || !(spec_.settings.dt <= 1))
       throw std::invalid_argument("dt must be in (0, 1]");
     if (!(spec_.settings.t_sigma >= spec_.settings.dt)) throw std::invalid_argument("t_sigma must be >= dt");
+    if (!(spec_.gains.catch_up * spec_.settings.dt <= 1))
+      throw std::invalid_argument("catch_up * dt must be <= 1 (the reference would overtake the time)");
     if (Traits::joints(spec_.initial).size() != Traits::joint_count(spec_.model))
       throw std::invalid_argument("the initial state has " + std::to_string(Traits::joints(spec_.initial).size()) +
                                   " joint angles, the model " + std::to_string(Traits::joint_count(spec_.model)));
@@ -149,7 +156,13 @@ class ControlLoop {
   void set_slip(double slip) { rec_.slip = slip; }
 
   /// Restarts at step 0 (the next step selects a mode).
-  void reset() { k_ = 0; }
+  void reset() {
+    k_ = 0;
+    ref_ = ReferenceTime{};
+  }
+
+  /// Whether eq. (20) scales (and the reference time runs behind t) rather than stops.
+  bool scales_reference() const { return spec_.gains.constraint == InputConstraint::scale; }
 
   /// One control step from the measured head pose and joint angles (see the file comment).
   const Record& step(const Head& head, const Joints& q) { return step_impl(head, q, nullptr); }
@@ -183,19 +196,26 @@ class ControlLoop {
 
   const Record& step_impl(const Head& head, const Joints& q, const Point* measured_point) {
     const double t = k_ * spec_.settings.dt;
+    const bool scale = scales_reference();
+    const double t_ref = scale ? ref_.t_ref(t) : t;
+    const double lag = scale ? ref_.lag : 0.0;
     rec_.step = k_;
     rec_.t = t;
+    rec_.t_ref = t_ref;
     rec_.selected = false;
     const State s = Traits::state(head, q);
     if (k_ % steps_per_mode_ == 0) {
-      rec_.candidates_ok = filter_.allowed(t, s, spec_.modes, spec_.target, allowed_);
-      const auto [index, J] = best_allowed([&](const Grounded& g) { return selector_.objective(t, s, g, spec_.target); });
+      rec_.candidates_ok = filter_.allowed(t_ref, s, spec_.modes, spec_.target, allowed_);
+      const auto [index, J] =
+          best_allowed([&](const Grounded& g) { return selector_.objective(t_ref, s, g, spec_.target, lag); });
       mode_ = index < 0 ? first_allowed() : index;
       J_ = J;
       rec_.selected = true;
     }
     W w_d, w_d_dot;
-    spec_.target.at(t, w_d, w_d_dot);
+    spec_.target.at(t_ref, w_d, w_d_dot);
+    const double rate = scale ? ref_.rate(spec_.gains) : 1.0;
+    if (scale) w_d_dot *= rate;
     const W w_fk = controller_.regulated(head, q);
     W w = w_fk, w_d_used = w_d;
     if (measured_point) {
@@ -203,12 +223,15 @@ class ControlLoop {
       w_d_used = w_d + Traits::wrapped(W(w_fk - w));
     }
     in_ = controller_.input(head, q, spec_.modes[mode_], w_d_used, w_d_dot);
-    if (in_.stopped && spec_.settings.reselect_on_stop) {
+    if ((in_.stopped || in_.status == InputStatus::scaled) && spec_.settings.reselect_on_stop) {
       // Leave a stop at once: eq. (20) would otherwise hold u = 0 while the target runs away, and the growing error
-      // keeps |u| past u_lim in every mode (the latch). Only allowed modes whose input is within u_lim compete.
+      // keeps |u| past u_lim in every mode (the latch). Under "scale", leave a scaled mode too: a mode that needs
+      // more than u_lim is usually near singular configuration II, and creeping on in it at a fraction of the
+      // reference's rate loses more time than another mode that the input can follow. Only allowed modes whose
+      // input is neither stopped nor scaled compete; if there is none, the input stays as it is.
       const auto [index, J] = best_allowed([&](const Grounded& g) {
-        if (selector_.stops_now(t, s, g, spec_.target)) return -std::numeric_limits<double>::infinity();
-        return selector_.objective(t, s, g, spec_.target);
+        if (selector_.binds_now(t_ref, s, g, spec_.target)) return -std::numeric_limits<double>::infinity();
+        return selector_.objective(t_ref, s, g, spec_.target, lag);
       });
       if (index >= 0) {
         mode_ = index;
@@ -217,6 +240,7 @@ class ControlLoop {
         in_ = controller_.input(head, q, spec_.modes[mode_], w_d_used, w_d_dot);
       }
     }
+    if (scale) ref_.advance(rate * in_.scale, spec_.settings.dt);
     rec_.w = Traits::wrapped(w);
     rec_.w_d = Traits::wrapped(w_d);
     rec_.error = in_.error;
@@ -248,6 +272,7 @@ class ControlLoop {
   std::vector<char> allowed_;
   typename Traits::Input in_;
   int k_ = 0;
+  ReferenceTime ref_;  ///< constraint = "scale": the reference time
   int mode_ = 0;
   double J_ = 0;
   Record rec_;

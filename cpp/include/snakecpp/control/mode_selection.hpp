@@ -12,7 +12,8 @@
 /// Optional terms, off by default (weights 0), extend J with what the prediction sees and V_m does not, all
 /// subtracted from J:
 ///   - joint_weight  * max(0, max_tau max_k |phi_k| - c_phi)     (the worst predicted joint excursion)
-///   - stop_weight   * (fraction of predicted steps stopped by eq. (20), or `limited` by the clamped resolution)
+///   - stop_weight   * (fraction of predicted steps stopped by eq. (20), or `limited` by the clamped resolution;
+///                      under constraint = "scale", a scaled step counts the fraction 1 - scale)
 ///   - centre_weight * sum_k phi_k(t_p)^2                         (joint centring at the end of the horizon)
 ///   - error_weight  * max_tau max(|e_h|, |e_k|)                   (the worst predicted position error [m])
 /// With the clamped resolution (two_point_controller.hpp) the prediction sees where the joint limits would cost
@@ -33,6 +34,7 @@
 
 #include "snakecpp/control/best_candidate.hpp"
 #include "snakecpp/control/model_traits.hpp"
+#include "snakecpp/control/reference_time.hpp"
 
 namespace snakecpp {
 
@@ -61,37 +63,48 @@ class PredictiveModeSelector {
   /// The controller the prediction runs.
   typename Traits::Controller& controller() { return controller_; }
 
-  /// J of eq. (19) for one candidate, predicted from `state` at time t.
-  double objective(double t, const State& state, const Grounded& mode, const Target& target) {
+  /// J of eq. (19) for one candidate, predicted from `state` with the target at time t. Under
+  /// `constraint = "scale"` t is the reference time, `lag` how far it runs behind, and the prediction advances the
+  /// reference as the loop does (control/reference_time.hpp).
+  double objective(double t, const State& state, const Grounded& mode, const Target& target, double lag = 0) {
     const auto& q0 = Traits::joints(state);
     if (settings_.steps == 0) return controller_.mode_cost(state.head, q0, mode);
-    const double c_phi = controller_.gains().c_phi;
+    const auto& gains = controller_.gains();
+    const double c_phi = gains.c_phi;
+    const bool scale = gains.constraint == InputConstraint::scale;
+    ReferenceTime ref{lag};
     pred_ = state;
     double integral = 0, worst_phi = 0, worst_e = 0;
-    int stops = 0;
+    double stops = 0;  // stopped (or limited) steps count 1, a scaled step the fraction of the reference it lost
     typename Traits::W w_d, w_d_dot;
     for (int j = 0; j < settings_.steps; ++j) {
-      target.at(t + j * settings_.dt, w_d, w_d_dot);
+      const double rate = scale ? ref.rate(gains) : 1.0;
+      // t_ref at predicted step j is (t + lag + j dt) - lag_j: the time of step j minus its own lag.
+      target.at(scale ? ref.t_ref(t + lag + j * settings_.dt) : t + j * settings_.dt, w_d, w_d_dot);
+      if (scale) w_d_dot *= rate;
       in_ = controller_.input(pred_.head, Traits::joints(pred_), mode, w_d, w_d_dot);
+      if (scale) ref.advance(rate * in_.scale, settings_.dt);
       integral += in_.V_m * settings_.dt;
-      stops += in_.stopped || in_.status == InputStatus::limited;
+      stops += in_.stopped || in_.status == InputStatus::limited ? 1.0 : 1.0 - std::min(1.0, in_.scale);
       worst_e = std::max({worst_e, Traits::head_position_error(in_.error), Traits::point_position_error(in_.error)});
       sim_.step(pred_, in_.u, mode, settings_.dt);
       worst_phi = std::max(worst_phi, Traits::joints(pred_).cwiseAbs().maxCoeff());
     }
     double J = controller_.mode_cost(pred_.head, Traits::joints(pred_), mode) + integral;
     J -= settings_.joint_weight * std::max(0.0, worst_phi - c_phi);
-    J -= settings_.stop_weight * static_cast<double>(stops) / settings_.steps;
+    J -= settings_.stop_weight * stops / settings_.steps;
     J -= settings_.centre_weight * Traits::joints(pred_).squaredNorm();
     J -= settings_.error_weight * worst_e;
     return J;
   }
 
-  /// Whether eq. (20) stops the input of `mode` at `state` now (with the target at time t).
-  bool stops_now(double t, const State& state, const Grounded& mode, const Target& target) {
+  /// Whether eq. (20) binds for `mode` at `state` now (with the target at time t): the input is stopped, or, under
+  /// constraint = "scale", scaled down to u_lim.
+  bool binds_now(double t, const State& state, const Grounded& mode, const Target& target) {
     typename Traits::W w_d, w_d_dot;
     target.at(t, w_d, w_d_dot);
-    return controller_.input(state.head, Traits::joints(state), mode, w_d, w_d_dot).stopped;
+    const auto& in = controller_.input(state.head, Traits::joints(state), mode, w_d, w_d_dot);
+    return in.stopped || in.status == InputStatus::scaled;
   }
 
   /// The candidate of largest J: (index, J). \throws std::invalid_argument on an empty candidate set.
@@ -100,14 +113,14 @@ class PredictiveModeSelector {
     return best_candidate(modes, [&](const Grounded& g) { return objective(t, state, g, target); });
   }
 
-  /// The candidate of largest J among those whose input at `state` is not stopped by eq. (20) now: (index, J),
-  /// or (-1, -inf) when every candidate stops. The loop calls it on a stop (`[control] reselect_on_stop`), so the
-  /// robot leaves a stop at once instead of at the next t_sigma, before the target has run away and the error has
-  /// grown the input past u_lim for every mode (the latch of eq. 20).
+  /// The candidate of largest J among those for which eq. (20) does not bind now (binds_now): (index, J), or
+  /// (-1, -inf) when it binds for every candidate. The loop does the same over its allowed candidates on a stop
+  /// (`[control] reselect_on_stop`), so the robot leaves a stop at once instead of at the next t_sigma, before the
+  /// target has run away and the error has grown the input past u_lim for every mode (the latch of eq. 20).
   std::pair<int, double> select_unstopped(double t, const State& state, const std::vector<Grounded>& modes,
                                           const Target& target) {
     const auto best = best_candidate(modes, [&](const Grounded& g) {
-      if (stops_now(t, state, g, target)) return -std::numeric_limits<double>::infinity();
+      if (binds_now(t, state, g, target)) return -std::numeric_limits<double>::infinity();
       return objective(t, state, g, target);
     });
     if (!(best.second > -std::numeric_limits<double>::infinity())) return {-1, best.second};

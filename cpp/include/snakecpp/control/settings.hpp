@@ -19,6 +19,7 @@
 
 #include <limits>
 
+#include "snakecpp/control/input.hpp"
 #include "snakecpp/math/angles.hpp"
 #include "snakecpp/math/types.hpp"
 #include "snakecpp/planar/support_margin.hpp"
@@ -55,6 +56,8 @@ void validate_common(const Gains& g) {
   require(std::isfinite(g.c_phi) && g.c_phi >= 0, "c_phi must be finite and >= 0");
   require(std::isfinite(g.u_lim) && g.u_lim >= 0, "u_lim must be finite and >= 0");
   require(g.rank_tolerance > 0 && g.rank_tolerance < 1, "rank_tolerance must be in (0, 1)");
+  require(std::isfinite(g.catch_up) && g.catch_up >= 0, "catch_up must be finite and >= 0");
+  require(std::isfinite(g.max_rate) && g.max_rate >= 1 && g.max_rate <= 10, "max_rate must be in [1, 10]");
 }
 }  // namespace detail
 
@@ -66,6 +69,9 @@ struct ControllerGains {
   Vector2<double> km{0.0, 1.0};                         ///< k_{m,1}, k_{m,2} of eq. (17)
   double c_phi = kPi<double> / 4;                       ///< c_phi of eq. (13) [rad]
   double u_lim = 4.0;                                   ///< u_lim of eq. (20) [rad/s]; 0 disables it
+  InputConstraint constraint = InputConstraint::stop;  ///< eq. (20) past u_lim: the paper's stop, or scale (ours)
+  double catch_up = 1.0;   ///< scale: the reference catches up its lag at rate 1 + catch_up * lag [1/s]
+  double max_rate = 1.5;   ///< scale: the fastest the reference runs while catching up (1 = never faster)
   double rank_tolerance = 1e-10;                        ///< singular values below this times the largest count as 0
   Redundancy redundancy = Redundancy::gradient;         ///< resolution of the redundant input
   bool scale_redundant = false;                         ///< scale k_v N eta into the headroom left under u_lim
@@ -92,6 +98,9 @@ struct SpatialGains {
   Vector2<double> km{0.0, 1.0};                          ///< k_{m,1}, k_{m,2} of eq. (17)
   double c_phi = kPi<double> / 4;                        ///< c_phi of eq. (13) [rad], for every joint of phi_bar
   double u_lim = 4.0;                                    ///< u_lim of eq. (20) [rad/s]; 0 disables it
+  InputConstraint constraint = InputConstraint::stop;  ///< eq. (20) past u_lim: the paper's stop, or scale (ours)
+  double catch_up = 1.0;   ///< scale: the reference catches up its lag at rate 1 + catch_up * lag [1/s]
+  double max_rate = 1.5;   ///< scale: the fastest the reference runs while catching up (1 = never faster)
   double rank_tolerance = 1e-10;                         ///< singular values below this times the largest count as 0
   double fd_step = 1e-6;                                 ///< step of the central differences of dA_bar, dB_bar [rad]
 

@@ -88,6 +88,7 @@ class SpatialController {
     if (!head.allFinite() || !phi_bar.allFinite() || !w_d.allFinite() || !w_d_dot.allFinite()) {
       out.stopped = true;
       out.status = InputStatus::non_finite;
+      out.scale = 0;
       return out;
     }
     evaluate(head, phi_bar, grounded, gains_.kv > 0);
@@ -116,7 +117,7 @@ class SpatialController {
       null_.noalias() -= svd_B_.matrixV().leftCols(rank) * proj_;
       out.u_raw += gains_.kv * null_;
     }
-    apply_input_constraint(out, full_row_rank, gains_.u_lim, false);
+    apply_input_constraint(out, full_row_rank, gains_.u_lim, false, gains_.constraint);
     return out;
   }
 

@@ -424,6 +424,7 @@ class TwoPointController {
     if (!head.allFinite() || !phi.allFinite() || !w_d.allFinite() || !w_d_dot.allFinite()) {
       out.stopped = true;
       out.status = InputStatus::non_finite;
+      out.scale = 0;
       return out;
     }
     const bool want_eta = gains_.kv > 0;
@@ -471,7 +472,7 @@ class TwoPointController {
       }
     }
 
-    apply_input_constraint(out, full_row_rank, gains_.u_lim, limited);
+    apply_input_constraint(out, full_row_rank, gains_.u_lim, limited, gains_.constraint);
     return out;
   }
 

@@ -172,14 +172,19 @@ class FirmwareLoop {
       res.homing.enabled = bus.homing;
     }
     static std::size_t steps(const config::Config& cfg) { return static_cast<std::size_t>(cfg.steps()); }
-    static LogLayout layout(const ControlLoop<PlanarModeld>& l) { return log_layout(l.model(), {"x_com", "y_com"}); }
+    /// The centre of mass as extra columns, then t_ref under constraint = "scale" (as `snakecpp simulate` logs it).
+    static LogLayout layout(const ControlLoop<PlanarModeld>& l) {
+      std::vector<std::string> extra{"x_com", "y_com"};
+      if (l.scales_reference()) extra.push_back("t_ref");
+      return log_layout(l.model(), extra);
+    }
 
     LoopResult res;                          ///< what the run did so far
     const double wall0 = monotonic_now();    ///< start of run() [s]
     ControlLoop<PlanarModeld> loop;          ///< the controller
     std::unique_ptr<LogRing> ring;           ///< log.csv through the writer thread ([bus] log_thread)
     std::unique_ptr<LogWriter> inline_log;   ///< log.csv formatted in the cycle (otherwise)
-    std::vector<double> extra = std::vector<double>(2, 0.0);  ///< x_com, y_com of the current row
+    std::vector<double> extra = std::vector<double>(loop.scales_reference() ? 3 : 2, 0.0);  ///< x_com, y_com, t_ref
     FaultLog faults;                         ///< faults.csv
     std::vector<double> lateness, cycle_time, pose_time, compute_time, bus_time, log_time;  ///< per cycle [s]
     VectorN<double> pitch_goal;              ///< the pitch goals of the current mode
@@ -405,8 +410,9 @@ class FirmwareLoop {
       const Vector2<double> com = r.loop.model().centre_of_mass(head, phi);
       r.extra[0] = com(0);
       r.extra[1] = com(1);
+      if (r.extra.size() > 2) r.extra[2] = rec.t_ref;
       if (r.ring) {
-        if (!r.ring->push(r.row, {r.extra[0], r.extra[1]})) {
+        if (!r.ring->push(r.row, {r.extra[0], r.extra[1], r.extra.size() > 2 ? r.extra[2] : 0.0})) {
           set_cause(r, StopCause::kLogError, "log.csv: " + r.ring->error());
           return false;
         }

@@ -257,6 +257,15 @@ inline void read_control(const toml::table& doc, Config& c, Schema* schema, bool
     g.km << km[0], km[1];
     g.c_phi = r.number("c_phi", g.c_phi, Range::closed(0, kPi<double>), "c_phi of eq. (13) [rad]");
     g.u_lim = r.number("u_lim", g.u_lim, Range::non_negative(), "u_lim of eq. (20) [rad/s]; 0 = off");
+    const std::string rule = r.string("constraint", to_string(g.constraint), {"stop", "scale"},
+                                      "eq. (20) past u_lim: u = 0 (the paper), or u scaled to u_lim with the "
+                                      "reference time slowed by the same factor (ours)");
+    g.constraint = rule == "scale" ? InputConstraint::scale : InputConstraint::stop;
+    g.catch_up = r.number("catch_up", g.catch_up, Range::non_negative(),
+                          "scale: the reference catches up its lag at rate 1 + catch_up * lag [1/s], "
+                          "catch_up * dt <= 1");
+    g.max_rate = r.number("max_rate", g.max_rate, Range::closed(1, 10),
+                          "scale: the fastest rate of the reference while it catches up");
   };
   if (spatial) read_gains(k.spatial_gains, 12);
   else read_gains(k.gains, 6);
@@ -291,6 +300,12 @@ inline void read_control(const toml::table& doc, Config& c, Schema* schema, bool
   if (k.duration != -1 && !(k.duration > 0)) r.fail("[control] duration must be > 0 (or absent)");
   r.finish();
   if (k.t_sigma < k.dt) r.fail("[control] t_sigma = " + TableReader::fmt(k.t_sigma) + " must be >= dt");
+  {
+    const double catch_up = spatial ? k.spatial_gains.catch_up : k.gains.catch_up;
+    if (catch_up * k.dt > 1)
+      r.fail("[control] catch_up = " + TableReader::fmt(catch_up) + " is out of range: need catch_up * dt <= 1 (dt = " +
+             TableReader::fmt(k.dt) + ")");
+  }
   if (k.horizon / k.dt > kMaxPredictionSteps)
     r.fail("[control] horizon / dt = " + TableReader::fmt(k.horizon / k.dt) + " steps is out of range: need <= " +
            std::to_string(kMaxPredictionSteps));
