@@ -96,6 +96,16 @@ class ControllerGains:
     def c_phi(self) -> float:
         ...
     @property
+    def catch_up(self) -> float:
+        """
+        scale: catch-up gain of the reference time [1/s]
+        """
+    @property
+    def constraint(self) -> str:
+        """
+        eq. (20) past u_lim: 'stop' (the paper) or 'scale'
+        """
+    @property
     def joint_limit(self) -> float:
         ...
     @property
@@ -113,6 +123,11 @@ class ControllerGains:
     @property
     def limit_margin(self) -> float:
         ...
+    @property
+    def max_rate(self) -> float:
+        """
+        scale: the fastest rate of the reference time
+        """
     @property
     def redundancy(self) -> str:
         ...
@@ -492,9 +507,14 @@ class ControlInput:
         smallest singular value of Bt
         """
     @property
+    def scale(self) -> float:
+        """
+        u = scale * u_raw: 1, < 1 when scaled to u_lim, 0 when stopped
+        """
+    @property
     def status(self) -> str:
         """
-        ok, input_limit, singular, non_finite or limited
+        ok, input_limit, singular, non_finite, limited or scaled
         """
     @property
     def stopped(self) -> bool:
@@ -658,6 +678,11 @@ class StepRecord:
     def t(self) -> float:
         """
         time k dt [s]
+        """
+    @property
+    def t_ref(self) -> float:
+        """
+        the time the target was read at: t, or behind it under constraint = 'scale' [s]
         """
     @property
     def u(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:

@@ -28,6 +28,22 @@ class SpatialGains:
     def c_phi(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def catch_up(self) -> float:
+        """
+        scale: catch-up gain of the reference time [1/s]
+        """
+    @catch_up.setter
+    def catch_up(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def constraint(self) -> str:
+        """
+        eq. (20) past u_lim: 'stop' (the paper) or 'scale'
+        """
+    @constraint.setter
+    def constraint(self, arg1: str) -> None:
+        ...
+    @property
     def fd_step(self) -> float:
         ...
     @fd_step.setter
@@ -50,6 +66,14 @@ class SpatialGains:
         ...
     @kv.setter
     def kv(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_rate(self) -> float:
+        """
+        scale: the fastest rate of the reference time
+        """
+    @max_rate.setter
+    def max_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def u_lim(self) -> float:
@@ -172,9 +196,14 @@ class ControlInput:
         smallest singular value of Bt
         """
     @property
+    def scale(self) -> float:
+        """
+        u = scale * u_raw: 1, < 1 when scaled to u_lim, 0 when stopped
+        """
+    @property
     def status(self) -> str:
         """
-        ok, input_limit, singular, non_finite or limited
+        ok, input_limit, singular, non_finite, limited or scaled
         """
     @property
     def stopped(self) -> bool:
@@ -312,6 +341,11 @@ class StepRecord:
     def t(self) -> float:
         """
         time k dt [s]
+        """
+    @property
+    def t_ref(self) -> float:
+        """
+        the time the target was read at: t, or behind it under constraint = 'scale' [s]
         """
     @property
     def u(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
