@@ -188,47 +188,54 @@ TYPED_TEST(ControlLoopTest, ScaleWithoutABindingLimitIsThePapersLoop) {
 
 // The reason for constraint = "scale": after a push of the whole robot by 10 cm sideways, the error asks for more
 // than u_lim. Eq. (20) then scales u to u_lim (never stops it, never exceeds it), the reference time falls behind and
-// catches up, and both control points return to the target: the loop does not latch.
+// catches up, and both control points return to the target: the loop does not latch. With reselect_on_stop the
+// step runs a mode whose input is within u_lim instead where there is one, and returns too.
 TYPED_TEST(ControlLoopTest, ScaleReturnsToTheTargetAfterAPush) {
   using Traits = typename TestFixture::Traits;
-  const auto cfg = Setting<TypeParam>::config("[control]\nconstraint = \"scale\"\nreselect_on_stop = true\n");
-  typename TestFixture::Loop loop(Setting<TypeParam>::spec(cfg));
-  typename Traits::Simulator sim(loop.model(), 4);
-  auto x = loop.initial_state();
-  const double dt = cfg.control.dt, u_lim = cfg.control.gains.u_lim;
-  const double t_push = 10.0;
-  const int steps = static_cast<int>(std::lround(40.0 / dt));
-  int scaled = 0, input_limit = 0;
-  double worst_after = 0, lag_end = 0, max_lag = 0, worst_u = 0;
-  double settled_at = -1;  // the first time after the push from which both points stay within 1 mm
-  for (int k = 0; k < steps; ++k) {
-    const double t = k * dt;
-    if (std::abs(t - t_push) < 0.5 * dt) x.head(1) += 0.10;
-    const auto& r = loop.step(x.head, Traits::joints(x));
-    ASSERT_TRUE(r.u.allFinite()) << "step " << k;
-    worst_u = std::max(worst_u, r.u.norm());
-    scaled += r.status == InputStatus::scaled;
-    input_limit += r.status == InputStatus::input_limit;
-    max_lag = std::max(max_lag, r.t - r.t_ref);
-    ASSERT_GE(r.t - r.t_ref, -1e-9) << "the reference time never overtakes t, step " << k;
-    const double e = std::max(Traits::head_position_error(r.error), Traits::point_position_error(r.error));
-    if (t > t_push) {
-      if (e > 1e-3) settled_at = -1;
-      else if (settled_at < 0) settled_at = t;
+  for (const bool reselect : {false, true}) {
+    const auto cfg = Setting<TypeParam>::config(std::string("[control]\nconstraint = \"scale\"\nreselect_on_stop = ") +
+                                                (reselect ? "true" : "false") + "\n");
+    typename TestFixture::Loop loop(Setting<TypeParam>::spec(cfg));
+    typename Traits::Simulator sim(loop.model(), 4);
+    auto x = loop.initial_state();
+    const double dt = cfg.control.dt, u_lim = cfg.control.gains.u_lim;
+    const double t_push = 10.0;
+    const int steps = static_cast<int>(std::lround(40.0 / dt));
+    int scaled = 0, input_limit = 0;
+    double worst_after = 0, lag_end = 0, max_lag = 0, worst_u = 0;
+    double settled_at = -1;  // the first time after the push from which both points stay within 1 mm
+    for (int k = 0; k < steps; ++k) {
+      const double t = k * dt;
+      if (std::abs(t - t_push) < 0.5 * dt) x.head(1) += 0.10;
+      const auto& r = loop.step(x.head, Traits::joints(x));
+      ASSERT_TRUE(r.u.allFinite()) << "step " << k;
+      worst_u = std::max(worst_u, r.u.norm());
+      scaled += r.status == InputStatus::scaled;
+      input_limit += r.status == InputStatus::input_limit;
+      max_lag = std::max(max_lag, r.t - r.t_ref);
+      ASSERT_GE(r.t - r.t_ref, 0.0) << "the reference time never overtakes t, step " << k;
+      const double e = std::max(Traits::head_position_error(r.error), Traits::point_position_error(r.error));
+      if (t > t_push) {
+        if (e > 1e-3) settled_at = -1;
+        else if (settled_at < 0) settled_at = t;
+      }
+      if (t > 30.0) worst_after = std::max(worst_after, e);
+      lag_end = r.t - r.t_ref;
+      sim.step(x, r.u, r.grounded, dt);
     }
-    if (t > 30.0) worst_after = std::max(worst_after, e);
-    lag_end = r.t - r.t_ref;
-    sim.step(x, r.u, r.grounded, dt);
+    std::printf("%s, reselect %d: %d steps scaled, max lag %.3f s, lag at 40 s %.2g s, within 1 mm from %.2f s, "
+                "worst error after 30 s %.3g mm\n", Traits::kName, reselect, scaled, max_lag, lag_end, settled_at,
+                1e3 * worst_after);
+    EXPECT_EQ(input_limit, 0) << "scale never stops an input for u_lim";
+    if (!reselect) {
+      EXPECT_GT(scaled, 0) << "the push must have asked for more than u_lim for this test to mean anything";
+      EXPECT_GT(max_lag, 0.0) << "the reference time fell behind while the input was scaled";
+    }
+    EXPECT_LE(worst_u, u_lim * (1 + 1e-12));
+    EXPECT_LT(lag_end, 1e-3) << "the reference time has caught up";
+    EXPECT_GT(settled_at, t_push) << "both points are back within 1 mm and stay there";
+    EXPECT_LT(worst_after, 1e-3);
   }
-  std::printf("%s: %d steps scaled, max lag %.3f s, lag at 40 s %.2g s, within 1 mm from %.2f s, worst error "
-              "after 30 s %.3g mm\n", Traits::kName, scaled, max_lag, lag_end, settled_at, 1e3 * worst_after);
-  EXPECT_EQ(input_limit, 0) << "scale never stops an input for u_lim";
-  EXPECT_GT(scaled, 0) << "the push must have asked for more than u_lim for this test to mean anything";
-  EXPECT_LE(worst_u, u_lim * (1 + 1e-12));
-  EXPECT_GT(max_lag, 0.0) << "the reference time fell behind while the input was scaled";
-  EXPECT_LT(lag_end, 1e-3) << "the reference time has caught up";
-  EXPECT_GT(settled_at, t_push) << "both points are back within 1 mm and stay there";
-  EXPECT_LT(worst_after, 1e-3);
 }
 
 // A measured second control point: the controller's error is taken against it. Measured where the forward
