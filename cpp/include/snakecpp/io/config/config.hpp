@@ -272,8 +272,9 @@ inline void read_control(const toml::table& doc, Config& c, Schema* schema, bool
   k.dt = r.number("dt", k.dt, Range::open_closed(0, 1), "control period [s]");
   k.t_sigma = r.number("t_sigma", k.t_sigma, Range::positive(), "mode switching period [s], >= dt");
   k.reselect_on_stop = r.boolean("reselect_on_stop", k.reselect_on_stop,
-                                 "a step stopped by eq. (20) selects again at once among the modes it does not stop "
-                                 "(ours; the paper waits for the next t_sigma)");
+                                 "a step stopped (or, with constraint = \"scale\", scaled) by eq. (20) selects again "
+                                 "at once among the modes it does not bind for (ours; the paper waits for the next "
+                                 "t_sigma)");
   k.horizon = r.number("horizon", k.horizon, Range::closed(0, 60),
                        "t_p - t_k of eq. (19) [s]; 0 = the paper's t_p = t_k");
   auto& p = k.prediction;
