@@ -1,0 +1,49 @@
+"""What the controller sees on MuJoCo is what a robot would measure, never the physics' truth.
+
+The planar MuJoCo engine hands the C++ loop the motion-capture head pose (1 mm / 2 mrad noise by default, and
+``[mocap] latency`` old) and the encoder reading of the yaw joints (4096 counts per revolution). Its log has both
+sides: ``x_h``, ``y_h``, ``theta_h`` and ``phi_*`` are what the loop got, and ``x_true``, ``y_true``, ``theta_true``
+are what the physics had at the same instant. These tests check that the loop's side carries the noise, the latency
+and the encoder steps, so that no ground truth reaches the controller.
+"""
+import math
+
+import numpy as np
+
+from snakecpp.experiment import simulate
+from snakecpp.logs import read_log
+
+from conftest import EXAMPLES
+
+ENCODER_STEP = 2 * math.pi / 4096
+
+
+def run(tmp_path, name, *overrides):
+    out = tmp_path / name
+    simulate(EXAMPLES / "tracking.toml", out, engine="mujoco", progress=False,
+             overrides=["control.duration=4.0", *overrides])
+    return read_log(out)
+
+
+def test_the_loop_gets_the_mocap_noise_and_the_encoder_steps(tmp_path):
+    log = run(tmp_path, "noisy", "mocap.noise_position=0.001", "mocap.noise_yaw=0.002")
+    dx, dy = log["x_h"] - log["x_true"], log["y_h"] - log["y_true"]
+    dth = np.angle(np.exp(1j * (log["theta_h"] - log["theta_true"])))
+    # 80 samples: the standard deviation is within about 25 % of sigma (3 standard errors of an estimate from 80).
+    for d, sigma in ((dx, 0.001), (dy, 0.001), (dth, 0.002)):
+        assert 0.7 * sigma < np.std(d) < 1.4 * sigma
+    counts = log.phi / ENCODER_STEP
+    assert np.abs(counts - np.round(counts)).max() < 1e-4      # whole encoder counts (log.csv has 9 digits)
+
+
+def test_the_loop_gets_the_pose_as_old_as_the_latency(tmp_path):
+    # Without noise, a pose one control period (50 ms) old is the physics' pose of the step before, up to the
+    # 120 Hz mocap tick, and clearly not the pose of the same step.
+    log = run(tmp_path, "late", "mocap.noise_position=0.0", "mocap.noise_yaw=0.0", "mocap.latency=0.05")
+    meas = np.column_stack([log["x_h"], log["y_h"]])[1:]
+    true_now = np.column_stack([log["x_true"], log["y_true"]])[1:]
+    true_before = np.column_stack([log["x_true"], log["y_true"]])[:-1]
+    rms_now = np.sqrt(np.mean(np.sum((meas - true_now) ** 2, axis=1)))
+    rms_before = np.sqrt(np.mean(np.sum((meas - true_before) ** 2, axis=1)))
+    assert rms_now > 1e-5                        # the head moves enough in 50 ms for the test to mean anything
+    assert rms_before < 0.5 * rms_now
