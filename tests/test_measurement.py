@@ -3,8 +3,9 @@
 The planar MuJoCo engine hands the C++ loop the motion-capture head pose (1 mm / 2 mrad noise by default, and
 ``[mocap] latency`` old) and the encoder reading of the yaw joints (4096 counts per revolution). Its log has both
 sides: ``x_h``, ``y_h``, ``theta_h`` and ``phi_*`` are what the loop got, and ``x_true``, ``y_true``, ``theta_true``
-are what the physics had at the same instant. These tests check that the loop's side carries the noise, the latency
-and the encoder steps, so that no ground truth reaches the controller.
+are what the physics had at the same instant (and ``x_k_true`` ... for the second control point). These tests check
+that the loop's side carries the noise, the latency and the encoder steps, so that no ground truth reaches the
+controller.
 """
 import math
 
@@ -47,3 +48,21 @@ def test_the_loop_gets_the_pose_as_old_as_the_latency(tmp_path):
     rms_before = np.sqrt(np.mean(np.sum((meas - true_before) ** 2, axis=1)))
     assert rms_now > 1e-5                        # the head moves enough in 50 ms for the test to mean anything
     assert rms_before < 0.5 * rms_now
+
+
+def test_the_log_has_both_points_from_the_physics_and_the_summary_judges_on_them(tmp_path):
+    """The robustness campaigns judge a run on the physics' poses of both control points (x_true ... and
+    x_k_true ...), not on what the controller measured. Without noise the measured head is the physics' head, and
+    the controller's tail (the forward kinematics of the encoder readings) is close to, but not, the physics' tail."""
+    out = tmp_path / "clean"
+    s = simulate(EXAMPLES / "tracking.toml", out, engine="mujoco", progress=False,
+                 overrides=["control.duration=6.0", "mocap.noise_position=0.0", "mocap.noise_yaw=0.0"])
+    log = read_log(out)
+    assert np.array_equal(log["x_h"], log["x_true"]) and np.array_equal(log["y_h"], log["y_true"])
+    gap = np.hypot(log["x_k"] - log["x_k_true"], log["y_k"] - log["y_k_true"])
+    assert 0 < gap.max() < 0.01                  # measured 3.3 mm: the chain on its tyres is not the model
+    late = log["t"] >= s["settle_time"]
+    e = np.column_stack([log["xd_h"] - log["x_true"], log["yd_h"] - log["y_true"],
+                         log["xd_k"] - log["x_k_true"], log["yd_k"] - log["y_k_true"]])[late]
+    assert s["max_true_position_error_after_settle"] == np.abs(e).max()
+    assert np.isfinite(s["max_true_orientation_error_after_settle"])

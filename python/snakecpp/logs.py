@@ -112,6 +112,9 @@ def summarize(log: Log, *, candidates: int | None = None, joint_limit: float = m
     ``longest_stop`` [s] is the longest run of steps stopped by eq. (20) (a stop the robot recovers from is short).
     Under ``[control] constraint = "scale"`` the log has ``t_ref``, the time the target was read at; ``max_lag`` and
     ``final_lag`` [s] are the largest and the last t - t_ref (0 without the column: the reference is t itself).
+    A planar MuJoCo log has the physics' poses of both control points (``x_true``, ``x_k_true``, ...);
+    ``max_true_position_error_after_settle`` and ``max_true_orientation_error_after_settle`` are then the errors on
+    them, as the robustness campaigns judge a run, beside the errors the controller measured.
     """
     t = log["t"]
     e = log.errors
@@ -161,6 +164,14 @@ def summarize(log: Log, *, candidates: int | None = None, joint_limit: float = m
         "final_lag": float(t[-1] - log["t_ref"][-1]) if "t_ref" in log and len(t) else 0.0,
         "wall_time": wall_time,
     }
+    if "x_k_true" in log and len(t) and not log.spatial:
+        # MuJoCo: the errors on the physics' poses of both control points, not on what the controller measured.
+        true_e = np.column_stack([log["xd_h"] - log["x_true"], log["yd_h"] - log["y_true"],
+                                  log["xd_k"] - log["x_k_true"], log["yd_k"] - log["y_k_true"]])
+        true_a = np.angle(np.exp(1j * np.column_stack([log["thetad_h"] - log["theta_true"],
+                                                       log["thetad_k"] - log["theta_k_true"]])))
+        out["max_true_position_error_after_settle"] = float(np.max(np.abs(true_e[late]))) if late.any() else None
+        out["max_true_orientation_error_after_settle"] = float(np.max(np.abs(true_a[late]))) if late.any() else None
     if "x_obj" in log and len(t):
         travel = np.hypot(log["x_obj"] - log["x_obj"][0], log["y_obj"] - log["y_obj"][0])
         out["object_travel"] = float(travel[-1])  # [m] from where the object started to where it ended

@@ -15,6 +15,9 @@ extra columns:
     x_com, y_com                 centre of mass of the links at the true state before the step
     contact_slip, contact_slip_mean   the same as slip for the lateral speed of the tyre material at its floor
                                  contact (the sliding; the axle-centre slip also counts the body rocking on its tyres)
+    x_k_true, y_k_true, theta_k_true   the second control point (axle centre of wheel k and its heading) from the
+                                 physics, at the same instant as x_true (the controller's x_k is the forward
+                                 kinematics of the encoder readings)
     x_obj, y_obj, caged          with an [object]: its centre and whether it is inside the body's loop (1/0)
     held                         with [engine] lift_hold: 1 where u was held at 0 for part of the step
 
@@ -98,6 +101,7 @@ class MujocoPlanarEngine(_core.Engine):
         robot, n = self.robot, self.cfg.n
         grounded = np.asarray(grounded, dtype=bool)
         true_head = robot.true_head()
+        true_point = robot.wheel_poses()[self.loop.wheel]
         com = self.planar.centre_of_mass(true_head, robot.true_yaw_angles())
         if self.frames_every > 0 and self.k * self.dt >= self.next_frame - 1e-9:
             robot.render(str(self.frame_dir / f"frame_{self.k:05d}.png"), *self.frame_size, **self.view)
@@ -128,7 +132,7 @@ class MujocoPlanarEngine(_core.Engine):
         margin = _core.support_margin(self.true_model, self._phi_measured, grounded, p.link_mass, p.wheel_mass,
                                       p.wheel_track)
         row = [true_head[0], true_head[1], true_head[2], slip_mean, lift_min, ground_max, margin, com[0], com[1],
-               cslip, cslip_mean]
+               cslip, cslip_mean, true_point[0], true_point[1], true_point[2]]
         if self.obj is not None:
             pose = robot.object_pose()
             caged = inside(body_loop(self.planar, robot.true_head(), robot.true_yaw_angles()), pose[:2])
@@ -144,7 +148,7 @@ class MujocoPlanarEngine(_core.Engine):
 
     def extra_columns(self) -> list[str]:
         cols = ["x_true", "y_true", "theta_true", "slip_mean", "lift_min", "ground_max", "support_margin",
-                "x_com", "y_com", "contact_slip", "contact_slip_mean"]
+                "x_com", "y_com", "contact_slip", "contact_slip_mean", "x_k_true", "y_k_true", "theta_k_true"]
         if self.obj is not None:
             cols += ["x_obj", "y_obj", "caged"]
         if self.lift_hold > 0:
