@@ -12,8 +12,9 @@ from . import stats, store
 #: Planar and 3D headline errors, in the order the "max error" of a group is looked for.
 ERROR_METRICS = ("max_position_error_after_settle", "max_position_error_after_grip")
 #: Shown first (when present) after the criteria metrics.
-HEADLINE = ("max_orientation_error_after_settle", "max_abs_phi", "longest_stop", "fraction_stopped",
-            "object_travel", "caged_fraction", "cart_travel", "held_fraction_after_grip", "wall_time")
+HEADLINE = ("max_orientation_error_after_settle", "max_true_position_error_after_settle", "max_abs_phi",
+            "longest_stop", "fraction_stopped", "max_lag", "object_travel", "caged_fraction", "cart_travel",
+            "held_fraction_after_grip", "wall_time")
 
 
 def group_key(record: dict[str, Any]) -> tuple[str, str]:
