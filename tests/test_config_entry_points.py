@@ -15,7 +15,7 @@ from snakecpp.testing.synthetic_take import Truth, make_recording
 from conftest import EXAMPLES, installed_program
 
 #: The core's message for the bad key below: the whole line, so that every entry point is held to the same text.
-MESSAGE = re.compile(r"unknown key \[control\] kpp; allowed keys: Kp, c_phi, dt, [a-z_, ]+")
+MESSAGE = re.compile(r"unknown key \[control\] kpp; allowed keys: Kp, c_phi, catch_up, constraint, dt, [a-z_, ]+")
 
 
 @pytest.fixture(scope="module")
