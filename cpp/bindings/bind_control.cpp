@@ -160,22 +160,26 @@ void bind_control(py::module_& m) {
   const PredictionSettings p;
   py::class_<Selector>(m, "PredictiveModeSelector",
                        "Mode selection of eqs. (18)-(19) over a horizon of `steps` control periods of `dt` [s], "
-                       "with the optional penalties joint_weight, stop_weight, centre_weight, error_weight [1/m]; "
+                       "with the optional penalties joint_weight, stop_weight, centre_weight, error_weight [1/m], "
+                       "speed_weight [s/rad] beyond speed_free [rad/s], vm_weight below vm_floor; "
                        "the gains as TwoPointController's.")
       .def(py::init([](const PlanarModeld& model, int wheel, int steps, double dt, int substeps, double joint_weight,
-                       double stop_weight, double centre_weight, double error_weight, py::handle Kp, double kv,
+                       double stop_weight, double centre_weight, double error_weight, double speed_weight,
+                       double speed_free, double vm_floor, double vm_weight, py::handle Kp, double kv,
                        py::handle ku, py::handle km, double c_phi, double u_lim, const std::string& redundancy,
                        bool scale_redundant, double joint_limit, double limit_margin, double limit_gain) {
              return Selector(model, wheel,
                              make_gains(Kp, kv, ku, km, c_phi, u_lim, redundancy, scale_redundant, joint_limit,
                                         limit_margin, limit_gain),
                              PredictionSettings{steps, dt, substeps, joint_weight, stop_weight, centre_weight,
-                                                error_weight});
+                                                error_weight, speed_weight, speed_free, vm_floor, vm_weight});
            }),
            py::arg("model"), py::arg("wheel"), py::arg("steps") = p.steps, py::arg("dt") = p.dt,
            py::arg("substeps") = p.substeps, py::arg("joint_weight") = p.joint_weight,
            py::arg("stop_weight") = p.stop_weight, py::arg("centre_weight") = p.centre_weight,
-           py::arg("error_weight") = p.error_weight, SNAKECPP_GAIN_ARGS(d))
+           py::arg("error_weight") = p.error_weight, py::arg("speed_weight") = p.speed_weight,
+           py::arg("speed_free") = p.speed_free, py::arg("vm_floor") = p.vm_floor,
+           py::arg("vm_weight") = p.vm_weight, SNAKECPP_GAIN_ARGS(d))
       .def("select", selection_from_python<&Selector::select>, py::arg("t"), py::arg("head"), py::arg("phi"),
            py::arg("modes"), py::arg("target"), py::arg("n"), "(index, J): the candidate of largest predicted J.")
       .def("select_unstopped", selection_from_python<&Selector::select_unstopped>, py::arg("t"), py::arg("head"),

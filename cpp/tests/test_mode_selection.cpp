@@ -1,6 +1,7 @@
-// The selection on a stop (PredictiveModeSelector::select_unstopped, ControlLoop with reselect_on_stop): only the
-// modes whose input is within u_lim compete, the best of them by J wins, none when every mode stops; the loop
-// leaves a stop in the step where it begins.
+// The mode selection's rules beyond eq. (19)'s V_m: the selection on a stop (PredictiveModeSelector::select_unstopped,
+// ControlLoop with reselect_on_stop: only the modes whose input is within u_lim compete, the best of them by J wins,
+// none when every mode stops; the loop leaves a stop in the step where it begins), and the terms of J for what
+// physics punishes (joint speed, a floor on V_m, switches charged against the current mode).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -131,4 +132,109 @@ TEST(Config, ReselectOnStopIsABooleanOffByDefault) {
   EXPECT_FALSE(config::parse("").control.reselect_on_stop);
   EXPECT_TRUE(config::parse("[control]\nreselect_on_stop = true\n").control.reselect_on_stop);
   EXPECT_THROW(config::parse("[control]\nreselect_on_stop = 1\n"), std::exception);
+}
+
+// The terms of J for what physics punishes (mode_selection.hpp): each subtracts exactly its weight times its measure,
+// and costs nothing when its measure is zero.
+namespace {
+
+PredictionSettings horizon_of(int steps) {
+  PredictionSettings p;
+  p.steps = steps;
+  p.dt = 0.05;
+  return p;
+}
+
+}  // namespace
+
+TEST(ModeSelection, SwitchTermCostsItsWeightPerWheelChanged) {
+  OffTarget s;
+  const RobotState state{s.head, paper_phi()};
+  for (const int steps : {0, 10}) {
+    PredictionSettings p = horizon_of(steps);
+    PredictiveModeSelector<PlanarModeld> plain(s.model, 8, ControllerGains{}, p);
+    p.switch_weight = 0.3;
+    PredictiveModeSelector<PlanarModeld> sel(s.model, 8, ControllerGains{}, p);
+    const Grounded& current = s.modes[0];
+    for (const Grounded& m : {s.modes[0], s.modes[5], s.modes[17]}) {
+      const double base = plain.objective(0.0, state, m, s.target);
+      const double changed = static_cast<double>((current ^ m).count());
+      EXPECT_NEAR(sel.objective(0.0, state, m, s.target, 0.0, &current), base - 0.3 * changed / 9, 1e-12);
+      // Without a current mode (the first selection) nothing is charged.
+      EXPECT_DOUBLE_EQ(sel.objective(0.0, state, m, s.target), base);
+    }
+  }
+}
+
+TEST(ModeSelection, SpeedTermChargesTheMeanJointSpeedBeyondItsFreeSpeed) {
+  OffTarget s;
+  const RobotState state{s.head, paper_phi()};
+  const int steps = 10;
+  PredictionSettings p = horizon_of(steps);
+  ControllerGains g;
+  g.u_lim = 0;  // eq. (20) off: 3 cm off target would stop some modes, and a stopped step has no speed
+  PredictiveModeSelector<PlanarModeld> plain(s.model, 8, g, p);
+  // The predicted inputs, replayed with the same controller and simulator as the selector's.
+  TwoPointController c(s.model, 8, g);
+  KinematicSimulator sim(s.model, p.substeps);
+  const Grounded& mode = s.modes[3];
+  RobotState pred = state;
+  double speed_sum = 0, speed_max = 0;
+  for (int j = 0; j < steps; ++j) {
+    Vector6<double> w_d, w_d_dot;
+    s.target.at(j * p.dt, w_d, w_d_dot);
+    const ControlInput in = c.input(pred.head, pred.phi, mode, w_d, w_d_dot);
+    speed_sum += in.u.cwiseAbs().maxCoeff();
+    speed_max = std::max(speed_max, in.u.cwiseAbs().maxCoeff());
+    sim.step(pred, in.u, mode, p.dt);
+  }
+  ASSERT_GT(speed_sum, 0.0);
+  const double base = plain.objective(0.0, state, mode, s.target);
+  p.speed_weight = 2.0;
+  p.speed_free = 0.0;
+  PredictiveModeSelector<PlanarModeld> charged(s.model, 8, g, p);
+  EXPECT_NEAR(charged.objective(0.0, state, mode, s.target), base - 2.0 * speed_sum / steps, 1e-9);
+  p.speed_free = speed_max;  // no predicted step is faster than this: free
+  PredictiveModeSelector<PlanarModeld> unpaid(s.model, 8, g, p);
+  EXPECT_DOUBLE_EQ(unpaid.objective(0.0, state, mode, s.target), base);
+}
+
+TEST(ModeSelection, VmFloorTermChargesTheFractionOfStepsBelowTheFloor) {
+  OffTarget s;
+  const RobotState state{s.head, paper_phi()};
+  PredictionSettings p = horizon_of(10);
+  PredictiveModeSelector<PlanarModeld> plain(s.model, 8, ControllerGains{}, p);
+  const Grounded& mode = s.modes[3];
+  const double base = plain.objective(0.0, state, mode, s.target);
+  p.vm_weight = 0.5;
+  p.vm_floor = 1e9;  // every step is below it
+  PredictiveModeSelector<PlanarModeld> all(s.model, 8, ControllerGains{}, p);
+  EXPECT_NEAR(all.objective(0.0, state, mode, s.target), base - 0.5, 1e-12);
+  p.vm_floor = 0.0;  // none is
+  PredictiveModeSelector<PlanarModeld> none(s.model, 8, ControllerGains{}, p);
+  EXPECT_DOUBLE_EQ(none.objective(0.0, state, mode, s.target), base);
+}
+
+// In the loop the switch term compares each candidate with the mode the robot is in: charged enough, the loop keeps
+// its first mode through every later selection; uncharged, the same run switches.
+TEST(ModeSelection, LoopChargesSwitchesAgainstTheCurrentMode) {
+  const auto count_switches = [](double weight) {
+    auto cfg = config::parse(std::string(R"(
+[control]
+horizon = 0.5
+predict_switch_weight = )") + std::to_string(weight) + "\n");
+    ControlLoop<PlanarModeld> loop(planar_loop_spec(cfg));
+    KinematicSimulator sim(loop.model(), 4);
+    RobotState s = loop.initial_state();
+    int switches = 0, previous = -1;
+    for (int k = 0; k < 400; ++k) {
+      const auto& rec = loop.step(s.head, s.phi);
+      if (previous >= 0 && rec.mode != previous) ++switches;
+      previous = rec.mode;
+      sim.step(s, rec.u, rec.grounded, rec.dt);
+    }
+    return switches;
+  };
+  EXPECT_GT(count_switches(0.0), 0);
+  EXPECT_EQ(count_switches(1000.0), 0);
 }

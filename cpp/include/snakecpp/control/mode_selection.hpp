@@ -16,6 +16,13 @@
 ///                      under constraint = "scale", a scaled step counts the fraction 1 - scale)
 ///   - centre_weight * sum_k phi_k(t_p)^2                         (joint centring at the end of the horizon)
 ///   - error_weight  * max_tau max(|e_h|, |e_k|)                   (the worst predicted position error [m])
+///   - speed_weight  * mean_tau max(0, max_k |u_k| - speed_free)    (predicted joint speed [rad/s])
+///   - vm_weight     * (fraction of predicted steps with V_m < vm_floor)
+///   - switch_weight * (wheels whose state differs from the current mode's) / wheels
+/// Why the last three, from the MuJoCo bench (docs/robustness.md measures each): a tyre slips more the faster the
+/// joints turn (0.2 mm/s of side slip below 0.5 rad/s, 10 mm/s above 2 rad/s); a mode with V_m near 0 is near
+/// singular configuration I, where eq. (9) needs large joint speeds for small task velocities and the physics
+/// follows the model least; and every wheel lifted or lowered at a switch rocks the body on its tyres.
 /// With the clamped resolution (two_point_controller.hpp) the prediction sees where the joint limits would cost
 /// tracking accuracy, and error_weight steers away from those modes (docs/joint_limits.md).
 ///
@@ -51,7 +58,8 @@ class PredictiveModeSelector {
                          const PredictionSettings& settings)
       : controller_(Traits::make_controller(model, wheel, gains)),
         sim_(model, settings.substeps),
-        settings_(settings) {
+        settings_(settings),
+        wheels_(Traits::wheel_count(model)) {
     if (settings.steps < 0 || settings.steps > kMaxPredictionSteps)
       throw std::invalid_argument("horizon steps = " + std::to_string(settings.steps) +
                                   " is out of range: need 0 <= steps <= " + std::to_string(kMaxPredictionSteps));
@@ -66,9 +74,14 @@ class PredictiveModeSelector {
   /// J of eq. (19) for one candidate, predicted from `state` with the target at time t. Under
   /// `constraint = "scale"` t is the reference time, `lag` how far it runs behind, and the prediction advances the
   /// reference as the loop does (control/reference_time.hpp).
-  double objective(double t, const State& state, const Grounded& mode, const Target& target, double lag = 0) {
+  /// `current`, when given, is the mode the robot is in; a switch away from it costs switch_weight per wheel changed.
+  double objective(double t, const State& state, const Grounded& mode, const Target& target, double lag = 0,
+                   const Grounded* current = nullptr) {
     const auto& q0 = Traits::joints(state);
-    if (settings_.steps == 0) return controller_.mode_cost(state.head, q0, mode);
+    const double switching = current ? settings_.switch_weight * static_cast<double>((*current ^ mode).count()) /
+                                           static_cast<double>(wheels_)
+                                     : 0.0;
+    if (settings_.steps == 0) return controller_.mode_cost(state.head, q0, mode) - switching;
     const auto& gains = controller_.gains();
     const double c_phi = gains.c_phi;
     const bool scale = gains.constraint == InputConstraint::scale;
@@ -76,6 +89,8 @@ class PredictiveModeSelector {
     pred_ = state;
     double integral = 0, worst_phi = 0, worst_e = 0;
     double stops = 0;  // stopped (or limited) steps count 1, a scaled step the fraction of the reference it lost
+    double speed_excess = 0;  // sum over steps of max(0, max_k |u_k| - speed_free) [rad/s]
+    int low_vm = 0;           // steps with V_m < vm_floor
     typename Traits::W w_d, w_d_dot;
     for (int j = 0; j < settings_.steps; ++j) {
       const double rate = scale ? ref.rate(gains) : 1.0;
@@ -87,6 +102,8 @@ class PredictiveModeSelector {
       integral += in_.V_m * settings_.dt;
       stops += in_.stopped || in_.status == InputStatus::limited ? 1.0 : 1.0 - std::min(1.0, in_.scale);
       worst_e = std::max({worst_e, Traits::head_position_error(in_.error), Traits::point_position_error(in_.error)});
+      speed_excess += std::max(0.0, in_.u.cwiseAbs().maxCoeff() - settings_.speed_free);
+      low_vm += in_.V_m < settings_.vm_floor ? 1 : 0;
       sim_.step(pred_, in_.u, mode, settings_.dt);
       worst_phi = std::max(worst_phi, Traits::joints(pred_).cwiseAbs().maxCoeff());
     }
@@ -95,7 +112,9 @@ class PredictiveModeSelector {
     J -= settings_.stop_weight * stops / settings_.steps;
     J -= settings_.centre_weight * Traits::joints(pred_).squaredNorm();
     J -= settings_.error_weight * worst_e;
-    return J;
+    J -= settings_.speed_weight * speed_excess / settings_.steps;
+    J -= settings_.vm_weight * static_cast<double>(low_vm) / settings_.steps;
+    return J - switching;
   }
 
   /// Whether eq. (20) binds for `mode` at `state` now (with the target at time t): the input is stopped, or, under
@@ -131,6 +150,7 @@ class PredictiveModeSelector {
   typename Traits::Controller controller_;
   typename Traits::Simulator sim_;
   PredictionSettings settings_;
+  int wheels_;  ///< the robot's wheel count (the switch term's denominator)
   State pred_;
   typename Traits::Input in_;
 };

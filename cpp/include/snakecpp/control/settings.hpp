@@ -123,6 +123,11 @@ struct PredictionSettings {
   double stop_weight = 0.0;    ///< weight of the fraction of predicted stopped (or, clamped, limited) steps
   double centre_weight = 0.0;  ///< weight of sum_k phi_k^2 at the end of the horizon (joint centring)
   double error_weight = 0.0;   ///< weight of the largest predicted position error [m] over the horizon
+  double speed_weight = 0.0;   ///< weight of the mean predicted joint speed beyond speed_free [s/rad]
+  double speed_free = 0.5;     ///< joint speed [rad/s] up to which the speed term costs nothing
+  double vm_floor = 0.0;       ///< V_m of eq. (17) below which a predicted step counts against its mode
+  double vm_weight = 0.0;      ///< weight of the fraction of predicted steps with V_m < vm_floor
+  double switch_weight = 0.0;  ///< weight of the fraction of wheels that a switch to the mode lifts or lowers
 };
 
 /// Largest number of predicted steps per candidate (a config's horizon / dt is checked against it): 10^4 steps

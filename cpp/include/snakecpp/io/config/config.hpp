@@ -286,6 +286,17 @@ inline void read_control(const toml::table& doc, Config& c, Schema* schema, bool
                              "predictive J: penalty on sum phi^2 at the end of the horizon");
   p.error_weight = r.number("predict_error_weight", p.error_weight, Range::non_negative(),
                             "predictive J: penalty on the largest predicted position error [1/m]");
+  p.speed_weight = r.number("predict_speed_weight", p.speed_weight, Range::non_negative(),
+                            "predictive J: penalty on the mean predicted joint speed beyond predict_speed_free "
+                            "[s/rad]");
+  p.speed_free = r.number("predict_speed_free", p.speed_free, Range::closed(0, 100),
+                          "joint speed up to which predict_speed_weight costs nothing [rad/s]");
+  p.vm_floor = r.number("predict_vm_floor", p.vm_floor, Range::non_negative(),
+                        "V_m of eq. (17) below which a predicted step counts against its mode");
+  p.vm_weight = r.number("predict_vm_weight", p.vm_weight, Range::non_negative(),
+                         "predictive J: penalty on the fraction of predicted steps with V_m < predict_vm_floor");
+  p.switch_weight = r.number("predict_switch_weight", p.switch_weight, Range::non_negative(),
+                             "J: penalty on the fraction of wheels that a switch to the mode lifts or lowers");
   // The planar controller's joint-limit options (the 3D controller has the gradient resolution only).
   auto& g = k.gains;
   const std::string red = r.string("redundancy", to_string(g.redundancy), {"gradient", "clamped"},
