@@ -43,11 +43,12 @@ RANDOM_TARGET_0 = ("[target]\ntype = \"linear\"\nt_end = 120.0\nw_e = [0.0094572
 
 
 def tracking_variant(tmp_path: Path, name: str, control: str, target: str = RANDOM_TARGET_0):
-    """examples/tracking.toml with `control` lines in [control] and `target`, simulated in kinematics into
+    """examples/tracking.toml with K_p = 4 (the paper's gain, which these kinematic scenarios were measured with; the
+    example's K_p = 2 is for physics), `control` lines in [control] and `target`, simulated in kinematics into
     tmp_path/name: (summary, log)."""
     from snakecpp.experiment import simulate
     from snakecpp.logs import read_log
 
     path = tmp_path / f"{name}.toml"
-    path.write_text(f'include = ["{EXAMPLES / "tracking.toml"}"]\n[control]\n{control}\n{target}')
+    path.write_text(f'include = ["{EXAMPLES / "tracking.toml"}"]\n[control]\nKp = 4.0\n{control}\n{target}')
     return simulate(path, tmp_path / name, progress=False), read_log(tmp_path / name)

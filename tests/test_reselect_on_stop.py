@@ -1,4 +1,5 @@
 """[control] reselect_on_stop: a step stopped by eq. (20) selects again at once among the modes it does not stop.
+Every run here has the paper's rule, `constraint = "stop"` (examples/tracking.toml scales instead).
 
 Without it, eq. (20) holds u = 0 while the target moves on; the growing error keeps |u| past u_lim in every mode,
 so the robot never moves again (the latch). The target is conftest.RANDOM_TARGET_0, one of
@@ -13,7 +14,7 @@ def test_without_reselection_a_stop_zeroes_u(tmp_path):
     """The paper's rule on this target: eq. (20) trips (the precondition of the test below), and every stopped step
     sends u = 0 until a selection on the t_sigma grid. (Measured: first stop at 44.9 s, stopped for good from
     48.2 s, 0.54 m off at the end: the latch that reselect_on_stop removes; documented, not asserted.)"""
-    s, log = variant(tmp_path, "latched", "reselect_on_stop = false")
+    s, log = variant(tmp_path, "latched", 'constraint = "stop"\nreselect_on_stop = false')
     stopped = log["stopped"] > 0
     assert stopped.any()
     assert np.all(log.matrix("u", log.n)[stopped] == 0.0)
@@ -23,7 +24,7 @@ def test_without_reselection_a_stop_zeroes_u(tmp_path):
 
 
 def test_reselection_leaves_every_stop_and_keeps_tracking(tmp_path):
-    s, log = variant(tmp_path, "reselect", "reselect_on_stop = true")
+    s, log = variant(tmp_path, "reselect", 'constraint = "stop"\nreselect_on_stop = true')
     assert s["steps_stopped"] == 0                       # every step that eq. (20) would stop ran another mode
     assert s["max_position_error_after_settle"] < 0.01   # measured 6.9 mm
     assert s["max_orientation_error_after_settle"] < 0.02
@@ -34,8 +35,8 @@ def test_reselection_leaves_every_stop_and_keeps_tracking(tmp_path):
 
 def test_reselection_changes_nothing_when_nothing_stops(tmp_path):
     """Section V never trips eq. (20): the run with the option is the run without it, step for step."""
-    a, la = variant(tmp_path, "off", "reselect_on_stop = false", target="")
-    b, lb = variant(tmp_path, "on", "reselect_on_stop = true", target="")
+    a, la = variant(tmp_path, "off", 'constraint = "stop"\nreselect_on_stop = false', target="")
+    b, lb = variant(tmp_path, "on", 'constraint = "stop"\nreselect_on_stop = true', target="")
     assert a["steps_stopped"] == b["steps_stopped"] == 0
     np.testing.assert_array_equal(la.phi, lb.phi)
     np.testing.assert_array_equal(la["mode"], lb["mode"])
