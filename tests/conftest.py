@@ -43,12 +43,17 @@ RANDOM_TARGET_0 = ("[target]\ntype = \"linear\"\nt_end = 120.0\nw_e = [0.0094572
 
 
 def tracking_variant(tmp_path: Path, name: str, control: str, target: str = RANDOM_TARGET_0):
-    """examples/tracking.toml with K_p = 4 (the paper's gain, which these kinematic scenarios were measured with; the
-    example's K_p = 2 is for physics), `control` lines in [control] and `target`, simulated in kinematics into
-    tmp_path/name: (summary, log)."""
+    """Configuration A of docs/joint_limits.md, which these kinematic scenarios were measured with: the paper's
+    settings (examples/tracking_paper.toml) with the predictive selection and reselect_on_stop, as
+    examples/tracking.toml was before it took K_p = 2, the scaling rule and the support margin for physics
+    (docs/robustness.md). Then `control` lines in [control] and `target`, simulated in kinematics into tmp_path/name:
+    (summary, log)."""
     from snakecpp.experiment import simulate
     from snakecpp.logs import read_log
 
+    base = tmp_path / "configuration_a.toml"
+    base.write_text(f'include = ["{EXAMPLES / "tracking_paper.toml"}"]\n[control]\nhorizon = 2.0\n'
+                    'predict_joint_weight = 1.0\npredict_stop_weight = 10.0\nreselect_on_stop = true\n')
     path = tmp_path / f"{name}.toml"
-    path.write_text(f'include = ["{EXAMPLES / "tracking.toml"}"]\n[control]\nKp = 4.0\n{control}\n{target}')
+    path.write_text(f'include = ["{base}"]\n[control]\n{control}\n{target}')
     return simulate(path, tmp_path / name, progress=False), read_log(tmp_path / name)
