@@ -5,7 +5,8 @@ The planar MuJoCo engine hands the C++ loop the motion-capture head pose (1 mm /
 sides: ``x_h``, ``y_h``, ``theta_h`` and ``phi_*`` are what the loop got, and ``x_true``, ``y_true``, ``theta_true``
 are what the physics had at the same instant (and ``x_k_true`` ... for the second control point). These tests check
 that the loop's side carries the noise, the latency and the encoder steps, so that no ground truth reaches the
-controller.
+controller. The 3D handcart engine logs the same for both control points in 3D: ``x_h`` ... ``theta_k`` (the mocap
+head and tail that the loop got) beside ``x_true`` ... ``theta_k_true`` (the physics' at the instant of measurement).
 """
 import math
 
@@ -66,3 +67,37 @@ def test_the_log_has_both_points_from_the_physics_and_the_summary_judges_on_them
                          log["xd_k"] - log["x_k_true"], log["yd_k"] - log["y_k_true"]])[late]
     assert s["max_true_position_error_after_settle"] == np.abs(e).max()
     assert np.isfinite(s["max_true_orientation_error_after_settle"])
+
+
+def run_handcart(tmp_path, name, *overrides):
+    out = tmp_path / name
+    simulate(EXAMPLES / "handcart_mujoco.toml", out, engine="mujoco", progress=False,
+             overrides=["control.duration=3.0", *overrides])
+    return read_log(out)
+
+
+def test_the_3d_loop_gets_the_mocap_noise_of_both_points_and_the_encoder_steps(tmp_path):
+    log = run_handcart(tmp_path, "noisy3d", "mocap.noise_position=0.001", "mocap.noise_yaw=0.002")
+    assert log.spatial
+    # 60 samples per quantity: the standard deviation is within about 25 % of sigma (more than 3 standard errors).
+    for point in ("h", "k"):
+        true = "_true" if point == "h" else "_k_true"
+        for q, sigma in (("x", 0.001), ("y", 0.001), ("z", 0.001), ("roll", 0.002), ("pitch", 0.002),
+                         ("theta", 0.002)):
+            d = log[f"{q}_{point}"] - log[f"{q}{true}"]
+            if sigma == 0.002:
+                d = np.angle(np.exp(1j * d))
+            assert 0.7 * sigma < np.std(d) < 1.4 * sigma, (q, point, np.std(d))
+    counts = log.phi / ENCODER_STEP                              # phi_bar: yaw and raised pitch joints
+    assert np.abs(counts - np.round(counts)).max() < 1e-4
+
+
+def test_the_3d_loop_gets_the_pose_as_old_as_the_latency(tmp_path):
+    log = run_handcart(tmp_path, "late3d", "mocap.noise_position=0.0", "mocap.noise_yaw=0.0", "mocap.latency=0.05")
+    for point, true in (("h", ""), ("k", "_k")):
+        meas = np.column_stack([log[f"{q}_{point}"] for q in "xyz"])[1:]
+        truth = np.column_stack([log[f"{q}{true}_true"] for q in "xyz"])
+        rms_now = np.sqrt(np.mean(np.sum((meas - truth[1:]) ** 2, axis=1)))
+        rms_before = np.sqrt(np.mean(np.sum((meas - truth[:-1]) ** 2, axis=1)))
+        assert rms_now > 1e-4                    # measured 0.32 mm (head) and 0.59 mm (tail) in 50 ms
+        assert rms_before < 0.5 * rms_now        # measured 0: the 120 Hz ticks fall on the 20 Hz grid

@@ -13,6 +13,10 @@ compression, a few mm); the engine commands the servos and runs the physics for 
     grip_out_*, grip_y_*, grip_up_*   the pipe axis relative to each fork's grip point in the fork frame [m]
     held                         1 where the pipe sits in both forks
     rel_pos_true, rel_rot_true   drift of the relative pose of the true control points since grip_time [m, rad]
+    x_true ... theta_true        the physics' head pose when the loop measured it (x, y, z [m], roll, pitch, yaw [rad])
+    x_k_true ... theta_k_true    the physics' tail pose at the same instant
+The true poses sit beside what the loop got (x_h ... theta_k: the mocap, with its noise and latency), so a log shows
+that no ground truth reaches the controller (tests/test_measurement.py).
 """
 from __future__ import annotations
 
@@ -29,11 +33,16 @@ from ..planar_engine import grounded_slip
 from .bench import HandcartBench
 
 
+#: The physics' head and tail poses at the instant the loop measured them, in the order of the 3D log's w.
+TRUE_POSE_COLUMNS = [f"{q}{p}_true" for p in ("", "_k") for q in ("x", "y", "z", "roll", "pitch", "theta")]
+
+
 def extra_columns() -> list[str]:
     """Columns the MuJoCo handcart log adds to the 3D log's."""
     return ["x_obj", "y_obj", "yaw_obj", "cart_slip", "slip_mean", "lift_min", "ground_max", "support_margin",
             "tail_model_gap", "f_h", "f_t", "grip_out_h", "grip_y_h", "grip_up_h", "grip_out_t", "grip_y_t",
-            "grip_up_t", "held", "rel_pos_true", "rel_rot_true"]
+            "grip_up_t", "held", "rel_pos_true", "rel_rot_true", *TRUE_POSE_COLUMNS]
+
 
 
 class HandcartEngine(sp.Engine):
@@ -63,6 +72,7 @@ class HandcartEngine(sp.Engine):
     def measure(self):
         b = self.bench
         self._head, self._tail, self._q = b.mocap_head(), b.mocap_tail(), b.joint_angles()
+        self._true = np.concatenate([b.true_head(), b.true_tail()])  # logged only, never given to the loop
         return self._head, self._q
 
     def measures_point(self) -> bool:
@@ -101,7 +111,7 @@ class HandcartEngine(sp.Engine):
             rel_true = rot_true = float("nan")
         self._extras = [float(v) for v in (cp[0], cp[1], cp[2], b.cart_slip(), slip_mean, lift_min, hts[g].max(),
                                            b.support_margin(), gap, force[0], force[1], *off[0], *off[1],
-                                           1.0 if held else 0.0, rel_true, rot_true)]
+                                           1.0 if held else 0.0, rel_true, rot_true, *self._true)]
         self.k += 1
         return slip
 
