@@ -20,10 +20,11 @@ from conftest import EXAMPLES
 ENCODER_STEP = 2 * math.pi / 4096
 
 
-def run(tmp_path, name, *overrides):
+def run(tmp_path, name, *overrides, example="tracking.toml", duration=4.0):
+    """A short MuJoCo run of an example into tmp_path/name: its log."""
     out = tmp_path / name
-    simulate(EXAMPLES / "tracking.toml", out, engine="mujoco", progress=False,
-             overrides=["control.duration=4.0", *overrides])
+    simulate(EXAMPLES / example, out, engine="mujoco", progress=False,
+             overrides=[f"control.duration={duration}", *overrides])
     return read_log(out)
 
 
@@ -70,10 +71,7 @@ def test_the_log_has_both_points_from_the_physics_and_the_summary_judges_on_them
 
 
 def run_handcart(tmp_path, name, *overrides):
-    out = tmp_path / name
-    simulate(EXAMPLES / "handcart_mujoco.toml", out, engine="mujoco", progress=False,
-             overrides=["control.duration=3.0", *overrides])
-    return read_log(out)
+    return run(tmp_path, name, *overrides, example="handcart_mujoco.toml", duration=3.0)
 
 
 def test_the_3d_loop_gets_the_mocap_noise_of_both_points_and_the_encoder_steps(tmp_path):
