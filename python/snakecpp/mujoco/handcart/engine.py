@@ -44,7 +44,6 @@ def extra_columns() -> list[str]:
             "grip_up_t", "held", "rel_pos_true", "rel_rot_true", *TRUE_POSE_COLUMNS]
 
 
-
 class HandcartEngine(sp.Engine):
     """The handcart bench as an engine of the C++ 3D loop (see the module docstring)."""
 
