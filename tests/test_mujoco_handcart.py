@@ -191,10 +191,14 @@ def test_short_handcart_run_pushes_the_cart_and_keeps_the_relative_pose(tmp_path
     assert s["max_cart_travel_error"] < 0.005
     assert s["max_cart_lateral_deviation"] < 0.005
     assert s["held_fraction_after_grip"] == 1.0
+    assert s["cart_travel_error"] <= s["max_cart_travel_error"]
+    assert s["max_cart_tilt_after_grip"] < 0.01  # it rolls on its four wheels (measured 0.6 mrad)
     # The two control points kept their relative pose and tracked the target.
     assert s["max_relative_pose_deviation_true_after_grip"] < 0.01
     assert s["max_relative_pose_deviation_after_grip"] < 0.02
     assert s["max_position_error_after_grip"] < 0.012
+    # On the physics' poses, as the robustness campaigns judge a run: measured 4.0 mm (5.3 mm on the mocap).
+    assert s["max_true_position_error_after_settle"] < 0.012
     header = (out / "log.csv").read_text().splitlines()[0].split(",")
     assert header[-len(hc.extra_columns()):] == hc.extra_columns()
     assert {"x_obj", "y_obj", "slip", "x_k", "theta_k"} <= set(header)
@@ -230,6 +234,22 @@ def test_set_down_first_keeps_both_modes_wheels_down_at_a_switch(cfg, loop):
     assert np.abs(h[only_b]).max() < 2e-3  # measured 0.95 mm (6.3-7.6 mm with set_down_first = 0)
     bench.step(0.5)  # after it: b's lifted wheels are up
     assert bench.wheel_heights()[up_b].min() > 0.6 * bench.params.lift_height
+
+
+def test_cart_tilt_is_the_angle_of_its_up_axis_from_the_vertical(loop, bench):
+    bench.reset(*_initial(loop), settle=0.3)
+    assert bench.cart_tilt() < 2e-3  # on its four wheels (the settled cart: measured 0.6 mrad)
+    # Tip the cart by 0.3 rad about its own travel axis, then about a tilted axis: the tilt is the rotation's angle
+    # between the up axes, whatever the yaw.
+    q = bench.data.qpos[bench.cart_qpos + 3:bench.cart_qpos + 7].copy()
+    for axis, angle in (((1.0, 0.0, 0.0), 0.3), ((0.6, 0.8, 0.0), 0.12)):
+        tip = np.array([math.cos(angle / 2), *(math.sin(angle / 2) * np.asarray(axis))])
+        out = np.zeros(4)
+        mujoco.mju_mulQuat(out, q, tip)
+        bench.data.qpos[bench.cart_qpos + 3:bench.cart_qpos + 7] = out
+        mujoco.mj_kinematics(bench.model, bench.data)
+        assert bench.cart_tilt() == pytest.approx(angle, abs=3e-3)
+    bench.reset(*_initial(loop), settle=0.0)
 
 
 def test_offscreen_frame_shows_the_scene(loop, bench, tmp_path):

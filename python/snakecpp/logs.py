@@ -112,9 +112,9 @@ def summarize(log: Log, *, candidates: int | None = None, joint_limit: float = m
     ``longest_stop`` [s] is the longest run of steps stopped by eq. (20) (a stop the robot recovers from is short).
     Under ``[control] constraint = "scale"`` the log has ``t_ref``, the time the target was read at; ``max_lag`` and
     ``final_lag`` [s] are the largest and the last t - t_ref (0 without the column: the reference is t itself).
-    A planar MuJoCo log has the physics' poses of both control points (``x_true``, ``x_k_true``, ...);
-    ``max_true_position_error_after_settle`` and ``max_true_orientation_error_after_settle`` are then the errors on
-    them, as the robustness campaigns judge a run, beside the errors the controller measured.
+    A MuJoCo log has the physics' poses of both control points (``x_true``, ``x_k_true``, ...);
+    ``max_true_position_error_after_settle`` (and, planar, ``max_true_orientation_error_after_settle``) are then the
+    errors on them, as the robustness campaigns judge a run, beside the errors the controller measured.
     """
     t = log["t"]
     e = log.errors
@@ -172,6 +172,12 @@ def summarize(log: Log, *, candidates: int | None = None, joint_limit: float = m
                                                        log["thetad_k"] - log["theta_k_true"]])))
         out["max_true_position_error_after_settle"] = float(np.max(np.abs(true_e[late]))) if late.any() else None
         out["max_true_orientation_error_after_settle"] = float(np.max(np.abs(true_a[late]))) if late.any() else None
+    elif "x_k_true" in log and len(t):
+        # The 3D MuJoCo log: the position errors on the physics' poses of both points (the orientation error of the
+        # 3D w is the controller's own parametrisation, so it is left to the controller's e).
+        true_e = np.column_stack([log[f"{q}d_{p}"] - log[f"{q}{s}_true"]
+                                  for p, s in (("h", ""), ("k", "_k")) for q in ("x", "y", "z")])
+        out["max_true_position_error_after_settle"] = float(np.max(np.abs(true_e[late]))) if late.any() else None
     if "x_obj" in log and len(t):
         travel = np.hypot(log["x_obj"] - log["x_obj"][0], log["y_obj"] - log["y_obj"][0])
         out["object_travel"] = float(travel[-1])  # [m] from where the object started to where it ended

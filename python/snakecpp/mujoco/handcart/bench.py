@@ -269,6 +269,11 @@ class HandcartBench(PhysicsRobot):
         R = d.xmat[self.cart_body].reshape(3, 3)
         return np.array([d.xpos[self.cart_body][0], d.xpos[self.cart_body][1], math.atan2(R[1, 0], R[0, 0])])
 
+    def cart_tilt(self) -> float:
+        """Angle between the cart's up axis and the world's vertical [rad]: 0 while all four wheels stand on the
+        floor, and it grows as soon as the cart tips onto two of them."""
+        return float(math.acos(max(-1.0, min(1.0, self.data.xmat[self.cart_body].reshape(3, 3)[2, 2]))))
+
     def cart_slip(self) -> float:
         """Lateral velocity of the cart's fixed rear axle [m/s] (its no-side-slip constraint)."""
         vel = np.zeros(6)

@@ -6,6 +6,7 @@ against the model's tail from the head and the joints, which differs by the lift
 compression, a few mm); the engine commands the servos and runs the physics for dt. log.csv has the 3D columns plus:
 
     x_obj, y_obj, yaw_obj        the cart frame (on the floor under the middle of the pipe; x along the travel)
+    tilt_obj                     the cart's up axis from the vertical [rad] (tipping)
     cart_slip                    lateral velocity of the cart's rear axle [m/s]
     slip_mean, lift_min, ground_max, support_margin   as the planar bench's (support from the floor contacts)
     tail_model_gap               |model tail - mocap tail| [m]
@@ -39,9 +40,9 @@ TRUE_POSE_COLUMNS = [f"{q}{p}_true" for p in ("", "_k") for q in ("x", "y", "z",
 
 def extra_columns() -> list[str]:
     """Columns the MuJoCo handcart log adds to the 3D log's."""
-    return ["x_obj", "y_obj", "yaw_obj", "cart_slip", "slip_mean", "lift_min", "ground_max", "support_margin",
-            "tail_model_gap", "f_h", "f_t", "grip_out_h", "grip_y_h", "grip_up_h", "grip_out_t", "grip_y_t",
-            "grip_up_t", "held", "rel_pos_true", "rel_rot_true", *TRUE_POSE_COLUMNS]
+    return ["x_obj", "y_obj", "yaw_obj", "tilt_obj", "cart_slip", "slip_mean", "lift_min", "ground_max",
+            "support_margin", "tail_model_gap", "f_h", "f_t", "grip_out_h", "grip_y_h", "grip_up_h", "grip_out_t",
+            "grip_y_t", "grip_up_t", "held", "rel_pos_true", "rel_rot_true", *TRUE_POSE_COLUMNS]
 
 
 class HandcartEngine(sp.Engine):
@@ -108,8 +109,8 @@ class HandcartEngine(sp.Engine):
             rot_true = float(math.acos(max(-1.0, min(1.0, (np.trace(self.rel_ref[1].T @ rel_now[1]) - 1) / 2))))
         else:
             rel_true = rot_true = float("nan")
-        self._extras = [float(v) for v in (cp[0], cp[1], cp[2], b.cart_slip(), slip_mean, lift_min, hts[g].max(),
-                                           b.support_margin(), gap, force[0], force[1], *off[0], *off[1],
+        self._extras = [float(v) for v in (cp[0], cp[1], cp[2], b.cart_tilt(), b.cart_slip(), slip_mean, lift_min,
+                                           hts[g].max(), b.support_margin(), gap, force[0], force[1], *off[0], *off[1],
                                            1.0 if held else 0.0, rel_true, rot_true, *self._true)]
         self.k += 1
         return slip
@@ -162,6 +163,8 @@ def summarize_handcart(log, grip_time: float) -> dict:
             "object_travel": float(travel[-1]),
             "max_cart_travel_error": float(np.abs(travel - travel_target).max()),
             "max_cart_lateral_deviation": float(np.abs(cart[grip][:, 1] - c0[1]).max()),
+            "cart_travel_error": float(abs(travel[-1] - travel_target[-1])),
+            "max_cart_tilt_after_grip": float(np.max(log["tilt_obj"][grip])),
             "max_cart_yaw_deviation": float(np.abs(_core.wrap_angles(cart[grip][:, 2] - c0[2])).max()),
             "held_fraction_after_grip": float(held[grip].mean()),
             "first_step_not_held_after_grip": (float(t[grip][~held[grip]][0]) if (~held[grip]).any() else None),
