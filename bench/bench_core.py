@@ -74,9 +74,11 @@ def main(argv=None) -> int:
     rows = []
 
     def row(name, cpp_s, np_s):
-        rows.append({"what": name, "cpp_s": cpp_s, "numpy_s": np_s, "ratio": np_s / cpp_s})
-        print(f"{name:44s} C++ {cpp_s * 1e6:12.2f} us   NumPy {np_s * 1e6:14.1f} us   ratio {np_s / cpp_s:9.0f}x",
-              flush=True)
+        """One line; np_s None: no like-for-like NumPy figure, so no ratio."""
+        rows.append({"what": name, "cpp_s": cpp_s, "numpy_s": np_s, "ratio": None if np_s is None else np_s / cpp_s})
+        theirs = "NumPy              -        ratio         -" if np_s is None else \
+            f"NumPy {np_s * 1e6:14.1f} us   ratio {np_s / cpp_s:9.0f}x"
+        print(f"{name:44s} C++ {cpp_s * 1e6:12.2f} us   {theirs}", flush=True)
 
     row("controller step (eq. 9 + 20)", _bench.controller_step(cfg, int(20000 * q) or 1000),
         best_of(lambda: nc.input(head, phi, g, w_d, w_d_dot), 3, max(20, int(200 * q))))
@@ -119,8 +121,13 @@ def main(argv=None) -> int:
             h, p = sim_step(nm, h, p, u, modes[gi], cfg.dt, cfg.substeps)
 
     sample = 2.0 if args.quick else 10.0
-    exp_np = best_of(lambda: numpy_experiment(sample), 1, 1) * cfg.duration / sample
-    row(f"whole {cfg.duration:.0f} s experiment (NumPy: {sample:.0f} s scaled)", exp_cpp, exp_np)
+    # The NumPy loop is the paper's (eq. 17 every t_sigma, eq. 20 stops, no reselection): a ratio against it is
+    # like for like only when the config's loop is the paper's too. Otherwise the line shows the C++ time alone.
+    ctl = cfg.control
+    papers_loop = ctl.horizon == 0 and not ctl.reselect_on_stop and str(ctl.gains.constraint) == "stop"
+    exp_np = best_of(lambda: numpy_experiment(sample), 1, 1) * cfg.duration / sample if papers_loop else None
+    row(f"whole {cfg.duration:.0f} s experiment (NumPy: {sample:.0f} s scaled)" if papers_loop else
+        f"whole {cfg.duration:.0f} s experiment (no NumPy loop for this config's selection)", exp_cpp, exp_np)
 
     step_us = rows[0]["cpp_s"] * 1e6
     result = {

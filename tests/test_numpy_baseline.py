@@ -69,3 +69,15 @@ def test_benchmark_quick_mode_runs(tmp_path, capsys):
     assert along["what"] == "controller step along the run (2400 calls)"
     assert along["cpp_s"] > 0 and along["numpy_s"] > 0
     assert result["cpp_vs_numpy_max_abs_u_difference_along_run"] < 1e-8
+
+
+def test_spatial_selection_benchmark_runs(tmp_path, capsys):
+    import bench_spatial
+
+    assert bench_spatial.main(["--horizons", "0", "0.2", "--repeats", "1", "--out", str(tmp_path / "s.json")]) == 0
+    assert "of t_sigma" in capsys.readouterr().out
+    eq17, predictive = json.loads((tmp_path / "s.json").read_text())["rows"]
+    assert (eq17["n"], eq17["horizon_steps"], predictive["horizon_steps"]) == (15, 0, 4)
+    # Four predicted steps per candidate cost more than eq. (17) alone, and the plain step is the cheapest of all.
+    assert predictive["selection_cpu_s"] > eq17["selection_cpu_s"] > eq17["plain_step_cpu_s"] > 0
+    assert predictive["fraction_of_t_sigma"] == pytest.approx(predictive["selection_cpu_s"] / predictive["t_sigma"])
