@@ -45,7 +45,7 @@ RANDOM_TARGET_0 = ("[target]\ntype = \"linear\"\nt_end = 120.0\nw_e = [0.0094572
 def tracking_variant(tmp_path: Path, name: str, control: str, target: str = RANDOM_TARGET_0):
     """Configuration A of docs/joint_limits.md, which these kinematic scenarios were measured with: the paper's
     settings (examples/tracking_paper.toml) with the predictive selection and reselect_on_stop, as
-    examples/tracking.toml was before it took K_p = 2, the scaling rule and the support margin for physics
+    examples/tracking.toml was before it took a smaller K_p, the scaling rule and the support margin for physics
     (docs/robustness.md). Then `control` lines in [control] and `target`, simulated in kinematics into tmp_path/name:
     (summary, log)."""
     from snakecpp.experiment import simulate

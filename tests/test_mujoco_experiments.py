@@ -71,7 +71,7 @@ def test_section_v_paper_config_on_mujoco(tmp_path):
 
 def test_section_v_default_config_on_mujoco(tmp_path):
     # examples/tracking.toml (predictive selection, reselect_on_stop) on Section V read tail-ward. Since 17 Dec the
-    # example has K_p = 2 and eq. (20) scales (docs/robustness.md: 25 of 30 seeds within 20 mm after 5 s, no stop);
+    # example has K_p = 1.5 and eq. (20) scales (docs/robustness.md: 28 of 30 seeds within 20 mm after 5 s, no stop);
     # the numbers below are of its K_p = 4 version with the paper's stop, which the assertions were written for.
     # Measured (docs/mujoco.md, bench/studies/mujoco_report.py, seed 0; seeds 1-3 in brackets): kinematic 0.03 mm, max |phi| 0.92
     # rad, no stop; MuJoCo 19.4 (11.5, 11.0, 10.3) mm max / 3.28 (2.04, 1.70, 1.77) mm rms from 5 to 50 s with no
