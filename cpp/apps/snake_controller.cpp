@@ -30,6 +30,7 @@
 #include "snakecpp/dynamixel/driver.hpp"
 #include "snakecpp/dynamixel/emulator.hpp"
 #include "snakecpp/firmware/bus_config.hpp"
+#include "snakecpp/firmware/emulated_chain.hpp"
 #include "snakecpp/firmware/firmware_loop.hpp"
 #include "snakecpp/firmware/joint_bus.hpp"
 #include "snakecpp/firmware/joint_map.hpp"
@@ -347,11 +348,7 @@ int main(int argc, char** argv) {
   UdpPoseStats udp_stats;
   try {
     if (emulate) {
-      dynamixel::EmulatorOptions eo;
-      eo.ids.assign(bus_cfg.ids.begin(), bus_cfg.ids.end());
-      eo.baud = bus_cfg.baud;
-      eo.virtual_time = no_realtime;
-      eo.max_acceleration_rad_s2 = bus_cfg.emulator_acceleration;
+      dynamixel::EmulatorOptions eo = emulator_options(bus_cfg, no_realtime);
       eo.faults = faults;
       eo.models = models;
       try {
@@ -359,11 +356,7 @@ int main(int argc, char** argv) {
       } catch (const std::invalid_argument& e) {
         usage_error(std::string("--emulate: ") + e.what());
       }
-      // The emulated robot starts in the [initial] shape, pitch joints straight.
-      for (int i = 0; i < cfg.robot.n; ++i)
-        emu->set_position(map.id(JointMap::yaw_index(i)), map.servo_angle(JointMap::yaw_index(i), cfg.initial.phi[i]));
-      for (int i = 0; i + 1 < cfg.robot.n; ++i)
-        emu->set_position(map.id(JointMap::pitch_index(i)), map.servo_angle(JointMap::pitch_index(i), 0.0));
+      place_start_shape(*emu, map, cfg.initial.phi, eo.ids);  // the robot starts in the [initial] shape
       for (const auto& p : positions) {
         if (map.slot_of(p.first) < 0)
           usage_error("--position " + std::to_string(p.first) + "=...: no servo with this ID in [bus] ids");

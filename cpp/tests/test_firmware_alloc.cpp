@@ -2,7 +2,8 @@
 // to its wait for cycle k+1 (read, pose, controller, lift pattern, write, log row, deadline check).
 //
 // Counted on the loop's thread only: the emulator's thread stands for the servos, and the log ring's writer thread
-// is off the critical path by design. Two counters, because Eigen allocates with malloc, not operator new: a
+// is off the critical path by design (which is why this file has its own counters rather than
+// allocation_counter.hpp's, which counts every thread's operator new). Two counters, because Eigen allocates with malloc, not operator new: a
 // replaced operator new, and (glibc) malloc / calloc / realloc interposed in front of glibc's own. The window and
 // both counters are shown to be live by a run whose pose source allocates in every cycle: a check that cannot see
 // an allocation it should see would pass for any loop.
@@ -16,6 +17,7 @@
 #include "snakecpp/io/config/config.hpp"
 #include "snakecpp/dynamixel/driver.hpp"
 #include "snakecpp/dynamixel/emulator.hpp"
+#include "snakecpp/firmware/emulated_chain.hpp"
 #include "snakecpp/firmware/firmware_loop.hpp"
 #include "snakecpp/mocap/simulated_pose.hpp"
 
@@ -138,13 +140,9 @@ Counts cycle_allocations(const std::string& name, const std::string& extra_bus, 
   BusConfig bus_cfg = cfg.bus;
   bus_cfg.latency_allowance = bus_cfg.emulator_latency_allowance;
   const JointMap map(cfg.robot.n, bus_cfg);
-  dynamixel::EmulatorOptions eo;
-  eo.ids = bus_cfg.ids;
-  eo.baud = bus_cfg.baud;
-  eo.virtual_time = true;
+  const dynamixel::EmulatorOptions eo = emulator_options(bus_cfg, true);
   dynamixel::Emulator emu(eo);
-  for (int i = 0; i < cfg.robot.n; ++i)
-    emu.set_position(map.id(JointMap::yaw_index(i)), map.servo_angle(JointMap::yaw_index(i), cfg.initial.phi[i]));
+  place_start_shape(emu, map, cfg.initial.phi, eo.ids);
   dynamixel::Bus bus;
   bus.open(emu.port_path(), bus_options(bus_cfg));
   JointBus joints(bus, map, bus_cfg);

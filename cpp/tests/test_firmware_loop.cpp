@@ -15,6 +15,7 @@
 #include "snakecpp/io/config/config.hpp"
 #include "snakecpp/dynamixel/driver.hpp"
 #include "snakecpp/dynamixel/emulator.hpp"
+#include "snakecpp/firmware/emulated_chain.hpp"
 #include "snakecpp/firmware/firmware_loop.hpp"
 #include "snakecpp/mocap/simulated_pose.hpp"
 #include "snakecpp/control/experiment.hpp"
@@ -116,17 +117,12 @@ LoopRun run_loop(const std::string& name, const std::string& text, const dynamix
   bus_cfg.latency_allowance = bus_cfg.emulator_latency_allowance;  // as snake-controller --emulate does
   const mocap::MocapConfig& mocap = cfg.mocap;
   const JointMap map(cfg.robot.n, bus_cfg);
-  dynamixel::EmulatorOptions eo;
-  eo.ids = emu_ids.empty() ? bus_cfg.ids : emu_ids;
-  eo.baud = bus_cfg.baud;
-  eo.virtual_time = true;
+  dynamixel::EmulatorOptions eo = emulator_options(bus_cfg, true);
+  if (!emu_ids.empty()) eo.ids = emu_ids;
   eo.faults = faults;
   eo.models = models;
   dynamixel::Emulator emu(eo);
-  if (place_initial_shape)
-    for (int i = 0; i < cfg.robot.n; ++i)
-      if (emu_ids.empty() || std::find(emu_ids.begin(), emu_ids.end(), map.id(2 * i)) != emu_ids.end())
-        emu.set_position(map.id(JointMap::yaw_index(i)), map.servo_angle(JointMap::yaw_index(i), cfg.initial.phi[i]));
+  if (place_initial_shape) place_start_shape(emu, map, cfg.initial.phi, eo.ids);
   for (const auto& p : positions) emu.set_position(p.first, p.second);
   dynamixel::Bus bus;
   bus.open(emu.port_path(), bus_options(bus_cfg));
@@ -321,11 +317,7 @@ TEST(FirmwareLoop, SafeStopRetriesALostAcknowledgement) {
   BusConfig bus_cfg = cfg.bus;
   bus_cfg.latency_allowance = bus_cfg.emulator_latency_allowance;
   const JointMap map(cfg.robot.n, bus_cfg);
-  dynamixel::EmulatorOptions eo;
-  eo.ids = bus_cfg.ids;
-  eo.baud = bus_cfg.baud;
-  eo.virtual_time = true;
-  dynamixel::Emulator emu(eo);
+  dynamixel::Emulator emu(emulator_options(bus_cfg, true));
   dynamixel::Bus bus;
   bus.open(emu.port_path(), bus_options(bus_cfg));
   JointBus joints(bus, map, bus_cfg);

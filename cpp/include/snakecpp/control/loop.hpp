@@ -206,9 +206,9 @@ class ControlLoop {
     const State s = Traits::state(head, q);
     if (k_ % steps_per_mode_ == 0) {
       rec_.candidates_ok = filter_.allowed(t_ref, s, spec_.modes, spec_.target, allowed_);
-      // A copy: the switch term compares each candidate with the mode the robot is in (none before the first).
-      const Grounded current = spec_.modes[mode_];
-      const Grounded* in_mode = k_ > 0 ? &current : nullptr;
+      // The switch term compares each candidate with the mode the robot is in (none before the first). The
+      // candidates never change after construction, so a pointer into them stays valid while mode_ moves on.
+      const Grounded* in_mode = k_ > 0 ? &spec_.modes[mode_] : nullptr;
       const auto [index, J] = best_allowed(
           [&](const Grounded& g) { return selector_.objective(t_ref, s, g, spec_.target, lag, in_mode); });
       mode_ = index < 0 ? first_allowed() : index;
@@ -232,10 +232,10 @@ class ControlLoop {
       // more than u_lim is usually near singular configuration II, and creeping on in it at a fraction of the
       // reference's rate loses more time than another mode that the input can follow. Only allowed modes whose
       // input is neither stopped nor scaled compete; if there is none, the input stays as it is.
-      const Grounded current = spec_.modes[mode_];
+      const Grounded* in_mode = &spec_.modes[mode_];
       const auto [index, J] = best_allowed([&](const Grounded& g) {
         if (selector_.binds_now(t_ref, s, g, spec_.target)) return -std::numeric_limits<double>::infinity();
-        return selector_.objective(t_ref, s, g, spec_.target, lag, &current);
+        return selector_.objective(t_ref, s, g, spec_.target, lag, in_mode);
       });
       if (index >= 0) {
         mode_ = index;

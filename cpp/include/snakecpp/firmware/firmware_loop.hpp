@@ -172,19 +172,21 @@ class FirmwareLoop {
       res.homing.enabled = bus.homing;
     }
     static std::size_t steps(const config::Config& cfg) { return static_cast<std::size_t>(cfg.steps()); }
-    /// The centre of mass as extra columns, then t_ref under constraint = "scale" (as `snakecpp simulate` logs it).
-    static LogLayout layout(const ControlLoop<PlanarModeld>& l) {
+    /// The extra columns: the centre of mass, then t_ref under constraint = "scale" (as `snakecpp simulate` logs
+    /// it). The header and the row buffer both come from here.
+    static std::vector<std::string> extra_columns(const ControlLoop<PlanarModeld>& l) {
       std::vector<std::string> extra{"x_com", "y_com"};
       if (l.scales_reference()) extra.push_back("t_ref");
-      return log_layout(l.model(), extra);
+      return extra;
     }
+    static LogLayout layout(const ControlLoop<PlanarModeld>& l) { return log_layout(l.model(), extra_columns(l)); }
 
     LoopResult res;                          ///< what the run did so far
     const double wall0 = monotonic_now();    ///< start of run() [s]
     ControlLoop<PlanarModeld> loop;          ///< the controller
     std::unique_ptr<LogRing> ring;           ///< log.csv through the writer thread ([bus] log_thread)
     std::unique_ptr<LogWriter> inline_log;   ///< log.csv formatted in the cycle (otherwise)
-    std::vector<double> extra = std::vector<double>(loop.scales_reference() ? 3 : 2, 0.0);  ///< x_com, y_com, t_ref
+    std::vector<double> extra = std::vector<double>(extra_columns(loop).size(), 0.0);  ///< x_com, y_com[, t_ref]
     FaultLog faults;                         ///< faults.csv
     std::vector<double> lateness, cycle_time, pose_time, compute_time, bus_time, log_time;  ///< per cycle [s]
     VectorN<double> pitch_goal;              ///< the pitch goals of the current mode
