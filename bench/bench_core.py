@@ -123,6 +123,8 @@ def main(argv=None) -> int:
     sample = 2.0 if args.quick else 10.0
     # The NumPy loop is the paper's (eq. 17 every t_sigma, eq. 20 stops, no reselection): a ratio against it is
     # like for like only when the config's loop is the paper's too. Otherwise the line shows the C++ time alone.
+    # ([modes] min_support_margin is not visible from Python, so a margin with the paper's selection still counts
+    # as the paper's loop here; none of the examples has that combination.)
     ctl = cfg.control
     papers_loop = ctl.horizon == 0 and not ctl.reselect_on_stop and str(ctl.gains.constraint) == "stop"
     exp_np = best_of(lambda: numpy_experiment(sample), 1, 1) * cfg.duration / sample if papers_loop else None

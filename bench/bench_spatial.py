@@ -14,9 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import platform
-import tempfile
 import time
 from pathlib import Path
 
@@ -30,12 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def selection_times(config: Path, horizon: float, repeats: int) -> tuple[float, float, object]:
     """(best selection step, best plain step) [thread CPU s] of `config` with `[control] horizon`, and the config."""
-    with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
-        f.write(f'include = ["{config.resolve()}"]\n[control]\nhorizon = {horizon}\n')
-    try:
-        cfg = sc.load_config(f.name)
-    finally:
-        os.unlink(f.name)
+    cfg = sc.load_config(config, {"control.horizon": horizon})
     best_sel, best_step = float("inf"), float("inf")
     for _ in range(repeats):
         loop = sp.ControlLoop(cfg)

@@ -241,8 +241,8 @@ def test_set_down_first_keeps_both_modes_wheels_down_at_a_switch(cfg, loop):
 def test_cart_tilt_is_the_angle_of_its_up_axis_from_the_vertical(loop, bench):
     bench.reset(*_initial(loop), settle=0.3)
     assert bench.cart_tilt() < 2e-3  # on its four wheels (the settled cart: measured 0.6 mrad)
-    # Tip the cart by 0.3 rad about its own travel axis, then about a tilted axis: the tilt is the rotation's angle
-    # between the up axes, whatever the yaw.
+    # Tip the cart by 0.3 rad about its own travel axis, then by 0.12 rad about a slanted horizontal axis of its own:
+    # the tilt is the angle of the rotation between the up axes, whatever the axis.
     q = bench.data.qpos[bench.cart_qpos + 3:bench.cart_qpos + 7].copy()
     for axis, angle in (((1.0, 0.0, 0.0), 0.3), ((0.6, 0.8, 0.0), 0.12)):
         tip = np.array([math.cos(angle / 2), *(math.sin(angle / 2) * np.asarray(axis))])

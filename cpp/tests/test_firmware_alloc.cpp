@@ -3,10 +3,10 @@
 //
 // Counted on the loop's thread only: the emulator's thread stands for the servos, and the log ring's writer thread
 // is off the critical path by design (which is why this file has its own counters rather than
-// allocation_counter.hpp's, which counts every thread's operator new). Two counters, because Eigen allocates with malloc, not operator new: a
-// replaced operator new, and (glibc) malloc / calloc / realloc interposed in front of glibc's own. The window and
-// both counters are shown to be live by a run whose pose source allocates in every cycle: a check that cannot see
-// an allocation it should see would pass for any loop.
+// allocation_counter.hpp's, which counts every thread's operator new). Two counters, because Eigen allocates with
+// malloc, not operator new: a replaced operator new, and (glibc) malloc / calloc / realloc interposed in front of
+// glibc's own. The window and both counters are shown to be live by a run whose pose source allocates in every
+// cycle: a check that cannot see an allocation it should see would pass for any loop.
 #include <gtest/gtest.h>
 
 #include <cstdlib>

@@ -164,20 +164,19 @@ def summarize(log: Log, *, candidates: int | None = None, joint_limit: float = m
         "final_lag": float(t[-1] - log["t_ref"][-1]) if "t_ref" in log and len(t) else 0.0,
         "wall_time": wall_time,
     }
-    if "x_k_true" in log and len(t) and not log.spatial:
-        # MuJoCo: the errors on the physics' poses of both control points, not on what the controller measured.
-        true_e = np.column_stack([log["xd_h"] - log["x_true"], log["yd_h"] - log["y_true"],
-                                  log["xd_k"] - log["x_k_true"], log["yd_k"] - log["y_k_true"]])
-        true_a = np.angle(np.exp(1j * np.column_stack([log["thetad_h"] - log["theta_true"],
-                                                       log["thetad_k"] - log["theta_k_true"]])))
-        out["max_true_position_error_after_settle"] = float(np.max(np.abs(true_e[late]))) if late.any() else None
-        out["max_true_orientation_error_after_settle"] = float(np.max(np.abs(true_a[late]))) if late.any() else None
-    elif "x_k_true" in log and len(t):
-        # The 3D MuJoCo log: the position errors on the physics' poses of both points (the orientation error of the
-        # 3D w is the controller's own parametrisation, so it is left to the controller's e).
+    if "x_k_true" in log and len(t):
+        # MuJoCo: the errors on the physics' poses of both control points, not on what the controller measured. In
+        # 3D only the positions: the orientation error of w_bar is the controller's own parametrisation, so it is
+        # left to the controller's e.
+        axes = ("x", "y", "z") if log.spatial else ("x", "y")
         true_e = np.column_stack([log[f"{q}d_{p}"] - log[f"{q}{s}_true"]
-                                  for p, s in (("h", ""), ("k", "_k")) for q in ("x", "y", "z")])
+                                  for p, s in (("h", ""), ("k", "_k")) for q in axes])
         out["max_true_position_error_after_settle"] = float(np.max(np.abs(true_e[late]))) if late.any() else None
+        if not log.spatial:
+            true_a = np.angle(np.exp(1j * np.column_stack([log["thetad_h"] - log["theta_true"],
+                                                           log["thetad_k"] - log["theta_k_true"]])))
+            out["max_true_orientation_error_after_settle"] = (float(np.max(np.abs(true_a[late]))) if late.any()
+                                                              else None)
     if "x_obj" in log and len(t):
         travel = np.hypot(log["x_obj"] - log["x_obj"][0], log["y_obj"] - log["y_obj"][0])
         out["object_travel"] = float(travel[-1])  # [m] from where the object started to where it ended
