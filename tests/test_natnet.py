@@ -123,6 +123,53 @@ def test_natnet_peer_receives_the_model_definitions_and_the_poses(tmp_path, vers
         assert f.suffix.stamp_transmit >= f.suffix.stamp_camera_mid_exposure > 0
 
 
+def test_stream_server_binding_sends_floor_poses_the_peer_reads_as_motive_poses():
+    """snakecpp._core.natnet.StreamServer, as the HIL plant streams with it: each send is one frame, numbered in
+    order, with both bodies at the Motive poses of the floor poses given."""
+    import threading
+
+    from snakecpp import _core
+
+    server = _core.natnet.StreamServer(command_port=0, application="snakecpp test")
+    poses = [((0.01 * k, -0.02 * k, 0.03 * k), (-0.5, 0.1 * k, -0.2)) for k in range(200)]
+    stop = threading.Event()
+
+    def stream():
+        while server.subscribers == 0 and not stop.is_set():
+            server.serve_commands(0.01)
+        for head, tail in poses:
+            if stop.is_set():
+                return
+            server.send_floor_poses(list(head), list(tail), age=0.004, height=HEIGHT)
+            server.serve_commands(0.005)
+
+    th = threading.Thread(target=stream)
+    th.start()
+    try:
+        frames, descs, info = receive(server.command_port, seconds=2.5)
+    finally:
+        stop.set()
+        th.join()
+    assert [(b.name, b.id_num) for b in descs[0].rigid_bodies] == [("head", 1), ("tail", 2)]
+    assert server.frames_sent == len(poses) and len(frames) == len(poses)
+    assert [f.prefix.frame_number for f in frames] == list(range(1, len(poses) + 1))
+    for f in frames:
+        head, tail = poses[f.prefix.frame_number - 1]
+        row = (0.0, *head, *tail)
+        for rb in f.rigid_bodies:
+            pos, quat = expected_motive(row, rb.id_num)
+            assert rb.tracking_valid
+            assert rb.pos == pytest.approx(pos, abs=1e-6)
+            assert rb.rot == pytest.approx(quat, abs=1e-6)
+        # The age given is the latency the stamps tell (10 MHz ticks: camera mid-exposure to transmit).
+        age = (f.suffix.stamp_transmit - f.suffix.stamp_camera_mid_exposure) / 1e7
+        assert 0.004 <= age < 0.004 + 0.005
+    with pytest.raises(ValueError, match="age must be 0..10 s"):
+        server.send_floor_poses([0, 0, 0], [0, 0, 0], age=-1.0)
+    with pytest.raises(ValueError, match="head must be 3 finite numbers"):
+        server.send_floor_poses([0, math.nan, 0], [0, 0, 0])
+
+
 def test_natnet_peer_receives_a_motive_take_under_its_own_body_names(tmp_path):
     from snakecpp import _core
     from snakecpp.testing.synthetic_take import Truth, make_recording

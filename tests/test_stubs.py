@@ -23,7 +23,7 @@ def test_checked_in_stubs_are_the_generated_ones():
     assert set(fresh) == set(checked_in), f"stub files differ: generated {sorted(fresh)}, checked in {sorted(checked_in)}"
     stale = [name for name in fresh if fresh[name] != checked_in[name]]
     assert not stale, f"{stale} are out of date: run `{sys.executable} scripts/generate_stubs.py` and commit them"
-    assert {"__init__.pyi", "spatial.pyi", "dynamixel.pyi", "calib.pyi"} <= set(fresh)
+    assert {"__init__.pyi", "spatial.pyi", "dynamixel.pyi", "calib.pyi", "firmware.pyi", "natnet.pyi"} <= set(fresh)
 
 
 def test_the_package_is_typed():

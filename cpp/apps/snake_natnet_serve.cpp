@@ -91,16 +91,6 @@ Faults parse_faults(const std::string& spec) {
   return f;
 }
 
-snakecpp::natnet::RigidBodyPose body(std::int32_t id, const snakecpp::mocap::FloorPose& p, bool valid, double height) {
-  snakecpp::natnet::RigidBodyPose b;
-  b.id = id;
-  b.tracking_valid = valid;
-  if (!valid) return b;  // an occluded body: zeros, tracking flag off (what the client must not use)
-  const snakecpp::mocap::MotivePose m = snakecpp::mocap::motive_pose(p, height, "y");
-  for (int k = 0; k < 3; ++k) b.position[k] = static_cast<float>(m.position[k]);
-  for (int k = 0; k < 4; ++k) b.orientation[k] = static_cast<float>(m.orientation[k]);
-  return b;
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -210,14 +200,10 @@ int main(int argc, char** argv) {
       f.frame = ++frame_number;
       const bool bad = u01(rng) < faults.invalid;
       invalid += bad ? 1 : 0;
-      f.bodies[0] = body(1, s.head, s.head_valid && !bad, height);
-      f.bodies[1] = body(2, s.tail, s.tail_valid && !bad, height);
+      f.bodies[0] = natnet::floor_rigid_body(1, s.head, s.head_valid && !bad, height);
+      f.bodies[1] = natnet::floor_rigid_body(2, s.tail, s.tail_valid && !bad, height);
       f.body_count = 2;
-      f.timestamp = capture - t0;
-      f.stamp_mid_exposure = static_cast<std::uint64_t>(capture * static_cast<double>(o.clock_frequency));
-      const double whole = std::floor(capture);
-      f.precision_seconds = static_cast<std::uint32_t>(whole);
-      f.precision_fraction = static_cast<std::uint32_t>((capture - whole) * 4294967296.0);
+      natnet::stamp_capture(f, capture, t0, o.clock_frequency);
       if (u01(rng) < faults.drop) {
         ++dropped;
       } else {
@@ -236,10 +222,7 @@ int main(int argc, char** argv) {
         for (std::size_t q = 0; q < queue.size(); ++q)
           if (queue[q].due <= now && (best == queue.size() || queue[q].due < queue[best].due)) best = q;
         if (best < queue.size()) {
-          natnet::FrameOfData& out = queue[best].frame;
-          out.stamp_received = out.stamp_mid_exposure;
-          out.stamp_transmit = server.ticks_now();
-          server.send_frame(out);
+          server.transmit(queue[best].frame);
           queue.erase(queue.begin() + static_cast<std::ptrdiff_t>(best));
           continue;
         }

@@ -11,6 +11,8 @@ python_add_library(_core MODULE
   bind_dynamixel.cpp
   bind_calib.cpp
   bind_spatial.cpp
+  bind_firmware.cpp
+  bind_natnet.cpp
   WITH_SOABI)
 target_link_libraries(_core PRIVATE snakecpp snakecpp_config pybind11::headers)
 target_link_libraries(_core PRIVATE snakecpp_calib)   # bind_calib.cpp: Ceres

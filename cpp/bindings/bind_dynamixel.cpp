@@ -234,12 +234,17 @@ void bind_records(py::module_& m) {
       .def_readonly("late", &dxl::EmulatorStats::late, "Replies sent late.")
       .def_readonly("rx_corrupted", &dxl::EmulatorStats::rx_corrupted,
                     "Instructions treated as received with a bad CRC (answered CRC Error).")
+      .def_readonly("sync_writes", &dxl::EmulatorStats::sync_writes,
+                    "Sync Write instructions received (a control loop sends one per cycle).")
+      .def_readonly("gate_waits", &dxl::EmulatorStats::gate_waits,
+                    "Gates of gate_on_sync_write that an instruction had to wait behind.")
       .def("__repr__", [](const dxl::EmulatorStats& s) {
         return "EmulatorStats(bytes_in=" + std::to_string(s.bytes_in) + ", bytes_out=" + std::to_string(s.bytes_out) +
                ", packets_in=" + std::to_string(s.packets_in) + ", replies=" + std::to_string(s.replies) +
                ", dropped=" + std::to_string(s.dropped) + ", corrupted=" + std::to_string(s.corrupted) +
                ", garbage=" + std::to_string(s.garbage) + ", late=" + std::to_string(s.late) +
-               ", rx_corrupted=" + std::to_string(s.rx_corrupted) + ")"; });
+               ", rx_corrupted=" + std::to_string(s.rx_corrupted) + ", sync_writes=" + std::to_string(s.sync_writes) +
+               ", gate_waits=" + std::to_string(s.gate_waits) + ")"; });
 }
 
 dxl::FaultKind fault_kind(const std::string& k) {
@@ -513,6 +518,17 @@ void bind_dynamixel(py::module_& parent) {
       .def("state", &dxl::Emulator::state, py::arg("id"), "ServoState of servo `id`; ValueError if there is none.")
       .def("states", &dxl::Emulator::states, "ServoState of every servo, in chain order.")
       .def("set_position", &dxl::Emulator::set_position, py::arg("id"), py::arg("rad"))
+      .def("set_output", &dxl::Emulator::set_output, py::arg("id"), py::arg("rad"), py::arg("rad_s"),
+           "Servo `id`'s output at servo angle `rad` moving at `rad_s`, as a plant outside the emulator measured it "
+           "(hardware in the loop): Present Position / Velocity report it, quantised as a servo does.")
+      .def("wait_sync_writes", [](dxl::Emulator& e, std::size_t seen, double timeout) {
+             py::gil_scoped_release r; return e.wait_sync_writes(seen, timeout); },
+           py::arg("seen"), py::arg("timeout"),
+           "Waits up to `timeout` s for more than `seen` Sync Writes; returns the count (== seen on a timeout).")
+      .def("gate_on_sync_write", &dxl::Emulator::gate_on_sync_write, py::arg("on") = true,
+           "Lock-step: every Sync Write closes a gate; the instructions after it wait until open_gate().")
+      .def("open_gate", [](dxl::Emulator& e) { py::gil_scoped_release r; e.open_gate(); },
+           "Opens the gate of gate_on_sync_write and answers what waited behind it.")
       .def("set_absent", &dxl::Emulator::set_absent, py::arg("id"), py::arg("absent") = true)
       .def("inject_hardware_error", &dxl::Emulator::inject_hardware_error, py::arg("id"), py::arg("bits") = 0x20)
       .def("inject", [](dxl::Emulator& e, const std::string& kind, int count) { e.inject(fault_kind(kind), count); },

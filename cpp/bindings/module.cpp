@@ -9,6 +9,8 @@ void bind_config(pybind11::module_& m);
 void bind_dynamixel(pybind11::module_& m);
 void bind_calib(pybind11::module_& m);
 void bind_spatial(pybind11::module_& m);
+void bind_firmware(pybind11::module_& m);
+void bind_natnet(pybind11::module_& m);
 }  // namespace snakecpp::python
 
 PYBIND11_MODULE(_core, m) {
@@ -22,4 +24,6 @@ PYBIND11_MODULE(_core, m) {
   snakecpp::python::bind_dynamixel(m);  // submodule snakecpp._core.dynamixel
   snakecpp::python::bind_calib(m);      // submodule snakecpp._core.calib
   snakecpp::python::bind_spatial(m);    // submodule snakecpp._core.spatial
+  snakecpp::python::bind_firmware(m);   // submodule snakecpp._core.firmware
+  snakecpp::python::bind_natnet(m);     // submodule snakecpp._core.natnet
 }

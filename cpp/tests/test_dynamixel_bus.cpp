@@ -172,6 +172,56 @@ TEST(DxlBus, SyncGroupsAndVirtualTime) {
   }
 }
 
+// The hardware-in-the-loop hooks: a plant outside the emulator steps once per Sync Write (wait_sync_writes) and
+// sets the outputs it measured (set_output), which Present Position / Velocity then report, quantised.
+TEST(DxlBus, ExternalPlantStepsOnSyncWritesAndSetsTheOutputs) {
+  Emulator emu(emu_options({1, 2}));
+  Bus bus;
+  bus.open(emu.port_path(), bus_options(kBaud));
+  EXPECT_EQ(emu.wait_sync_writes(0, 0.01), 0u);  // nothing sent: the wait times out with the count unchanged
+  const std::uint8_t ids[] = {1, 2};
+  SyncWriteGroup vel(xh430::kGoalVelocity, 4, std::vector<std::uint8_t>(ids, ids + 2));
+  vel.set(0, xh430::item("Goal Velocity"), 10);
+  vel.set(1, xh430::item("Goal Velocity"), -10);
+  std::size_t seen = 0;
+  for (int k = 1; k <= 3; ++k) {
+    std::thread writer([&] { ASSERT_TRUE(vel.write(bus).ok()); });
+    const std::size_t now = emu.wait_sync_writes(seen, 2.0);
+    writer.join();
+    EXPECT_EQ(now, seen + 1);
+    seen = now;
+  }
+  EXPECT_EQ(emu.stats().sync_writes, 3u);
+  ASSERT_TRUE(bus.write(1, "Goal Velocity", 5).ok());  // a plain Write is not a cycle's Sync Write
+  EXPECT_EQ(emu.stats().sync_writes, 3u);
+
+  // 0.1 rad and 0.5 rad/s from outside: 0.1 * 4096 / 2pi = 65.19 pulses, 0.5 rad/s = 20.85 units of 0.229 rev/min.
+  emu.set_output(1, 0.1, 0.5);
+  emu.set_output(2, -0.2, 0.0);
+  std::int32_t pos = 0, v = 0;
+  ASSERT_TRUE(bus.read(1, "Present Position", &pos).ok());
+  ASSERT_TRUE(bus.read(1, "Present Velocity", &v).ok());
+  EXPECT_EQ(pos, 2048 + 65);
+  EXPECT_EQ(v, 21);
+  ASSERT_TRUE(bus.read(2, "Present Position", &pos).ok());
+  EXPECT_EQ(pos, 2048 - 130);
+  EXPECT_THROW(emu.set_output(1, std::nan(""), 0.0), std::invalid_argument);
+  EXPECT_THROW(emu.set_output(9, 0.0, 0.0), std::invalid_argument);
+
+  // Lock-step: the read after a Sync Write waits behind the gate until the plant has stepped, and then sees the step.
+  emu.gate_on_sync_write(true);
+  ASSERT_TRUE(vel.write(bus).ok());
+  ASSERT_EQ(emu.wait_sync_writes(seen, 2.0), seen + 1);
+  std::int32_t after = 0;
+  std::thread reader([&] { ASSERT_TRUE(bus.read(1, "Present Position", &after).ok()); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));  // "the step": the read is waiting meanwhile
+  emu.set_output(1, 0.3, 0.0);
+  emu.open_gate();
+  reader.join();
+  EXPECT_EQ(after, 2048 + 196);  // 0.3 rad = 195.6 pulses: the plant's output, not the one before the step
+  EXPECT_EQ(emu.stats().gate_waits, 1u);
+}
+
 TEST(DxlBus, EachInjectedFaultIsRetried) {
   Emulator emu(emu_options({1, 2, 3}));
   Bus bus;

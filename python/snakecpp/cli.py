@@ -1,12 +1,13 @@
 """The ``snakecpp`` command line.
 
-    snakecpp simulate CONFIG.toml --out DIR [--engine kinematic|mujoco] [--set section.key=value ...]
+    snakecpp simulate CONFIG.toml --out DIR [--engine kinematic|mujoco|hil] [--set section.key=value ...]
     snakecpp plot DIR
     snakecpp compare DIR_A DIR_B ... --out compare.png
     snakecpp candidates --n 9 --wheel 8 --n-g 4 --n-l 4 --n-c 2
     snakecpp campaign run|rerun|report|compare ...   (snakecpp.campaign)
     snakecpp tune SPEC.toml --trials N --out DIR
     snakecpp natnet-serve --from FILE [--rate HZ] ...   (snakecpp.natnet_serve: the NatNet stream emulator)
+    snakecpp hil CONFIG.toml --out DIR [--seed N] [--duration S] [--real-time]   (snakecpp.hil)
 """
 from __future__ import annotations
 
@@ -34,8 +35,8 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("simulate", help="run an experiment, write DIR/log.csv and DIR/summary.json")
     s.add_argument("config", help="TOML config (see examples/)")
     s.add_argument("--out", required=True, help="output directory")
-    s.add_argument("--engine", default=None, choices=["kinematic", "mujoco"],
-                   help="the engine (default: the config's [engine] type, else kinematic)")
+    s.add_argument("--engine", default=None, choices=["kinematic", "mujoco", "hil"],
+                   help="the engine (default: the config's [engine] type, else kinematic); hil: snakecpp hil")
     s.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="override one config key (TOML value), e.g. --set control.kv=0.5; repeatable")
     s.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -74,6 +75,20 @@ def build_parser() -> argparse.ArgumentParser:
 
     campaign.add_parser(sub)
     natnet_serve.add_parser(sub)
+
+    s = sub.add_parser("hil", help="run snake-controller on a MuJoCo robot: servos on a pty, the pose over NatNet",
+                       description="Hardware in the loop (docs/hil.md): the unchanged snake-controller binary drives "
+                                   "emulated servos whose motion is a MuJoCo robot's, and reads that robot's head "
+                                   "pose over NatNet.")
+    s.add_argument("config", help="a planar TOML config (e.g. examples/tracking.toml)")
+    s.add_argument("--out", required=True, help="output directory: controller/, plant/, summary.json")
+    s.add_argument("--seed", type=integer(0), default=None, help="[mocap] seed: the mocap noise")
+    s.add_argument("--duration", type=float, default=None, help="[control] duration [s]")
+    s.add_argument("--real-time", action="store_true",
+                   help="physics on the wall clock instead of one period per bus cycle (docs/hil.md, 'Timing')")
+    s.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                   help="override one config key (TOML value), for the plant and the binary; repeatable")
+    s.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
 
@@ -124,6 +139,15 @@ def main(argv: list[str] | None = None) -> int:
             from . import schema
 
             print(schema.markdown() if args.markdown else schema.text(args.section))
+        elif args.command == "hil":
+            from .hil import run_hil
+
+            summary = run_hil(args.config, args.out, seed=args.seed, duration=args.duration,
+                              real_time=args.real_time, progress=not args.quiet, overrides=args.overrides)
+            keys = ["controller_exit", "controller_cause", "max_true_position_error_after_settle",
+                    "max_position_error_after_settle", "distinct_modes", "steps_stopped"]
+            print(json.dumps({k: summary.get(k) for k in keys} | {"plant": summary["plant"]}, indent=2))
+            return 0 if summary["controller_exit"] == 0 else 1
         elif args.command in ("calibrate", "campaign", "tune"):
             return args.func(args)
     except (ValueError, FileNotFoundError, OSError, RuntimeError) as e:

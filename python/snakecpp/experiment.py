@@ -19,8 +19,8 @@ from typing import Any, Mapping, Optional, Sequence
 from . import _core
 from .logs import read_log, summarize, write_summary
 
-#: The engines `simulate` knows.
-ENGINES = ("kinematic", "mujoco")
+#: The engines `simulate` knows ("hil": the snake-controller binary on the MuJoCo plant, snakecpp.hil).
+ENGINES = ("kinematic", "mujoco", "hil")
 
 
 class Progress:
@@ -79,13 +79,17 @@ def simulate(config: str | Path, out: str | Path, engine: Optional[str] = None, 
              overrides: Overrides = None) -> dict:
     """Runs one experiment and writes ``out/log.csv`` and ``out/summary.json``; returns the summary.
 
-    ``engine``: "kinematic" or "mujoco"; default the config's ``[engine] type``. ``overrides`` as for
+    ``engine``: "kinematic", "mujoco" or "hil" (snakecpp.hil.run_hil: DIR/summary.json as here); default the config's ``[engine] type``. ``overrides`` as for
     :func:`load_config`. A failed log write, an engine error or a bad config raises (ValueError names a bad key).
     """
     cfg = load_config(config, overrides)
     engine = engine or cfg.engine.type
     if engine not in ENGINES:
         raise ValueError(f"engine = {engine!r} is not allowed: need one of {', '.join(ENGINES)}")
+    if engine == "hil":  # another process runs the loop: the binary, on the plant (campaigns use this)
+        from .hil import run_hil
+
+        return run_hil(config, out, progress=progress, overrides=overrides)
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out}: exists and is not a directory")

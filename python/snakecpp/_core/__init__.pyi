@@ -9,7 +9,9 @@ import typing
 from . import spatial
 from . import dynamixel
 from . import calib
-__all__: list[str] = ['Config', 'ConfigKey', 'ControlInput', 'ControlLoop', 'ControlSection', 'ControllerGains', 'Engine', 'EngineSection', 'KinematicEngine', 'KinematicSimulator', 'MAX_WHEELS', 'MocapSection', 'ObjectSection', 'PlanarModel', 'PredictiveModeSelector', 'RobotSection', 'SpatialSection', 'StepRecord', 'Target', 'TargetSection', 'TwoPointController', 'calib', 'candidate_modes', 'config_schema', 'dynamixel', 'hull_margin', 'load_config', 'log_columns', 'parse_config', 'run_experiment', 'spatial', 'support_margin', 'wrap_angles']
+from . import firmware
+from . import natnet
+__all__: list[str] = ['Config', 'ConfigKey', 'ControlInput', 'ControlLoop', 'ControlSection', 'ControllerGains', 'Engine', 'EngineSection', 'KinematicEngine', 'KinematicSimulator', 'MAX_WHEELS', 'MocapSection', 'ObjectSection', 'PlanarModel', 'PredictiveModeSelector', 'RobotSection', 'SpatialSection', 'StepRecord', 'Target', 'TargetSection', 'TwoPointController', 'calib', 'candidate_modes', 'config_schema', 'dynamixel', 'firmware', 'hull_margin', 'load_config', 'log_columns', 'natnet', 'parse_config', 'run_experiment', 'spatial', 'support_margin', 'wrap_angles']
 class PlanarModel:
     """
     Planar kinematic model (Section III): n wheels, 2n links of length l.

@@ -606,6 +606,11 @@ class EmulatorStats:
         Garbage bursts sent.
         """
     @property
+    def gate_waits(self) -> int:
+        """
+        Gates of gate_on_sync_write that an instruction had to wait behind.
+        """
+    @property
     def late(self) -> int:
         """
         Replies sent late.
@@ -624,6 +629,11 @@ class EmulatorStats:
     def rx_corrupted(self) -> int:
         """
         Instructions treated as received with a bad CRC (answered CRC Error).
+        """
+    @property
+    def sync_writes(self) -> int:
+        """
+        Sync Write instructions received (a control loop sends one per cycle).
         """
 class Bus:
     """
@@ -758,16 +768,28 @@ class Emulator:
         """
         Virtual time only: apply pending requests, then move the servos by dt seconds.
         """
+    def gate_on_sync_write(self, on: bool = True) -> None:
+        """
+        Lock-step: every Sync Write closes a gate; the instructions after it wait until open_gate().
+        """
     def inject(self, kind: str, count: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
         """
         Apply 'drop', 'crc', 'garbage' or 'late' to the next `count` replies, or 'rxcrc' to the next instructions.
         """
     def inject_hardware_error(self, id: typing.SupportsInt | typing.SupportsIndex, bits: typing.SupportsInt | typing.SupportsIndex = 32) -> None:
         ...
+    def open_gate(self) -> None:
+        """
+        Opens the gate of gate_on_sync_write and answers what waited behind it.
+        """
     def set_absent(self, id: typing.SupportsInt | typing.SupportsIndex, absent: bool = True) -> None:
         ...
     def set_faults(self, faults: collections.abc.Sequence[str], seed: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
         ...
+    def set_output(self, id: typing.SupportsInt | typing.SupportsIndex, rad: typing.SupportsFloat | typing.SupportsIndex, rad_s: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Servo `id`'s output at servo angle `rad` moving at `rad_s`, as a plant outside the emulator measured it (hardware in the loop): Present Position / Velocity report it, quantised as a servo does.
+        """
     def set_position(self, id: typing.SupportsInt | typing.SupportsIndex, rad: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     def state(self, id: typing.SupportsInt | typing.SupportsIndex) -> ServoState:
@@ -780,6 +802,10 @@ class Emulator:
         """
     def stop(self) -> None:
         ...
+    def wait_sync_writes(self, seen: typing.SupportsInt | typing.SupportsIndex, timeout: typing.SupportsFloat | typing.SupportsIndex) -> int:
+        """
+        Waits up to `timeout` s for more than `seen` Sync Writes; returns the count (== seen on a timeout).
+        """
     @property
     def port(self) -> str:
         """

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-ENGINES = ("kinematic", "mujoco")
+#: "hil": snake-controller on the MuJoCo plant (snakecpp.hil), one run at a time per worker.
+ENGINES = ("kinematic", "mujoco", "hil")
 
 
 @dataclass(frozen=True)
@@ -60,7 +61,7 @@ DURATION_KEY = ("control", "duration")
 #: Where the campaign writes [initial] phi when initial_phi_noise is drawn.
 INITIAL_PHI_KEY = ("initial", "phi")
 
-CAMPAIGN_KEYS = {"configs": "a list of config paths", "engine": "\"kinematic\" or \"mujoco\"",
+CAMPAIGN_KEYS = {"configs": "a list of config paths", "engine": "\"kinematic\", \"mujoco\" or \"hil\"",
                  "seeds": "an int N (seeds 0..N-1) or a list of ints", "duration": "a number of seconds > 0"}
 TUNE_KEYS = {"trials": "an int 1..100000", "seeds_per_trial": "an int 1..1000",
              "objective": "\"success_rate\" or a summary metric name",

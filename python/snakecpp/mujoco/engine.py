@@ -82,6 +82,7 @@ class MujocoRobot(PhysicsRobot):
         #: (:func:`.lifting.pitch_targets_tyres`); "axles": axle centres exact with the head level (:func:`.lifting.pitch_targets`).
         self.lift_method = "tyres"
         self._pitch_target = np.zeros(n - 1)
+        self._pitch_goal: Optional[np.ndarray] = None  #: pitch goals commanded from outside (set_pitch_goal)
         #: largest speed [rad/s] of the pitch set-point (like the servo's Profile Velocity); 0: a mode's shape is
         #: commanded at once (a step) and the position loop alone sets how fast the wheels rise and come down
         self.pitch_rate = 0.0
@@ -148,6 +149,19 @@ class MujocoRobot(PhysicsRobot):
     def set_grounded(self, grounded: Sequence[bool]) -> None:
         """Selects the mode: true = grounded; lifted wheels rise by ``params.lift_height`` via the pitch joints."""
         self.grounded = self._check_mask(grounded)
+        self._pitch_goal = None
+        self._update_pitch()
+
+    def set_pitch_goal(self, pitch: Sequence[float]) -> None:
+        """Commands the n-1 pitch servos directly [rad] (positive = rear part up), as snake-controller's lift pattern
+        does over the bus (the hardware-in-the-loop plant, :mod:`snakecpp.hil`). Goals beyond
+        ``params.pitch_hinge_limit`` are clipped, as the hinge would stop them. Until the next :meth:`set_grounded`
+        the mode's shape is no longer solved here; ``pitch_rate`` still limits how fast the set-point moves."""
+        g = np.asarray(pitch, dtype=float)
+        if g.shape != (self.n - 1,) or not np.all(np.isfinite(g)):
+            raise ValueError(f"pitch must be {self.n - 1} finite angles [rad], got {g!r}")
+        lim = self.params.pitch_hinge_limit
+        self._pitch_goal = np.clip(g, -lim, lim)
         self._update_pitch()
 
     def set_yaw_velocity(self, u: Sequence[float]) -> None:
@@ -180,8 +194,10 @@ class MujocoRobot(PhysicsRobot):
         self.data.ctrl[self.pitch_act] = self._integrate_pitch(pitch, dt) if dt > 0 else pitch + self._pitch_integral
 
     def _shape(self, phi: np.ndarray) -> np.ndarray:
-        """Pitch targets of the current mode for yaw angles phi."""
+        """Pitch targets of the current mode for yaw angles phi (or the goals of :meth:`set_pitch_goal`)."""
         p = self.params
+        if self._pitch_goal is not None:
+            return self._pitch_goal
         if self.lift_method == "tyres":
             return pitch_targets_tyres(self.n, p.link_length, phi, self.grounded, p.lift_height, p.wheel_track,
                                        p.pitch_hinge_limit)[0]

@@ -77,6 +77,7 @@ class PhysicsRobot:
         #: the mocap noise generator
         self.rng = np.random.default_rng(seed)
         self._next_mocap = 0.0
+        self._mocap_time = 0.0  #: physics time of the sample the controller reads (mocap_age)
 
     def _load(self, xml: str) -> None:
         """Compiles ``xml`` and finds the ids of build_mjcf's robot; allocates the slip statistics."""
@@ -161,6 +162,10 @@ class PhysicsRobot:
         self._sample_mocap(first=True)
         self._clear_slip()
 
+    def mocap_age(self) -> float:
+        """How old the sample that the controller reads is [s]: the latency plus the time since the camera frame."""
+        return float(self.data.time - self._mocap_time)
+
     def mocap_settings(self) -> dict:
         """{"rate": Hz, "noise": m, "angle_noise": rad, "latency": s} of the simulated mocap (for mujoco.json)."""
         return {"rate": 1.0 / self.mocap_period, "noise": self.mocap_noise, "angle_noise": self.mocap_angle_noise,
@@ -239,7 +244,7 @@ class PhysicsRobot:
         sample = self._measure_mocap()
         if first:  # the robot at rest at t = 0: its pose is known whatever the latency
             self._mocap_queue.clear()
-            self._mocap = sample
+            self._mocap_time, self._mocap = self.data.time, sample
         self._mocap_queue.append((self.data.time, sample))
         self._deliver_mocap()
         # The next sample is due one period after this one (not after "now"), like a free-running camera.
@@ -254,7 +259,7 @@ class PhysicsRobot:
         while len(q) > 1 and q[1][0] <= ready:
             q.popleft()
         if q and q[0][0] <= ready:
-            self._mocap = q[0][1]
+            self._mocap_time, self._mocap = q[0]
 
     # ---------------------------------------------------------------------------------------------------- slip
     def _clear_slip(self) -> None:

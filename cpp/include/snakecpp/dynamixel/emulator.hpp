@@ -39,7 +39,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <mutex>
@@ -127,6 +129,8 @@ struct EmulatorStats {
   std::size_t garbage = 0;       ///< garbage bursts sent
   std::size_t late = 0;          ///< late replies
   std::size_t rx_corrupted = 0;  ///< instructions treated as received with a bad CRC
+  std::size_t sync_writes = 0;   ///< Sync Write instructions received (a control loop sends one per cycle)
+  std::size_t gate_waits = 0;    ///< gates of gate_on_sync_write() that an instruction had to wait behind
 };
 
 /// The emulated bus on a pseudo-terminal.
@@ -258,6 +262,40 @@ class Emulator {
     std::lock_guard<std::mutex> lock(m_);
     chain_.by_id(id).set_position(xh430::kPositionCenter + rad * xh430::kPulsesPerRev / (2 * M_PI));
   }
+  /// Sets servo `id`'s output to `rad` (0 = kPositionCenter) moving at `rad_s`, as measured by a plant outside the
+  /// emulator (VirtualServo::set_output): Present Position and Present Velocity report it, quantised to pulses and
+  /// velocity units as a servo reports them. \throws std::invalid_argument for no such servo or a value not finite.
+  void set_output(int id, double rad, double rad_s) {
+    if (!std::isfinite(rad) || !std::isfinite(rad_s))
+      throw std::invalid_argument("set_output of servo " + std::to_string(id) + ": rad and rad_s must be finite");
+    std::lock_guard<std::mutex> lock(m_);
+    const double per_rad = xh430::kPulsesPerRev / (2 * M_PI);
+    chain_.by_id(id).set_output(xh430::kPositionCenter + rad * per_rad, rad_s * per_rad);
+  }
+  /// Waits until more than `seen` Sync Write instructions have arrived, at most `timeout_s` seconds; returns the
+  /// count then (== `seen` on a timeout). The hardware-in-the-loop plant steps once per control cycle on it.
+  std::size_t wait_sync_writes(std::size_t seen, double timeout_s) {
+    std::unique_lock<std::mutex> lock(m_);
+    sync_write_cv_.wait_for(lock, std::chrono::duration<double>(std::max(0.0, timeout_s)),
+                            [&] { return stats_.sync_writes > seen; });
+    return stats_.sync_writes;
+  }
+  /// Lock-step with an outside plant: with `on`, every Sync Write closes a gate behind it, and the instructions that
+  /// follow wait (their bytes are received, their replies not made) until open_gate(). So the client's next read
+  /// sees what the plant wrote after stepping on that Sync Write, however long the step took; a read that had to
+  /// wait counts in EmulatorStats::gate_waits.
+  void gate_on_sync_write(bool on) {
+    std::lock_guard<std::mutex> lock(m_);
+    gate_on_sync_write_ = on;
+    if (!on) gated_ = false;
+  }
+  /// Opens the gate of gate_on_sync_write() and answers what waited behind it at once.
+  void open_gate() {
+    std::lock_guard<std::mutex> lock(m_);
+    if (gate_blocked_) ++stats_.gate_waits;
+    gated_ = gate_blocked_ = false;
+    pump_locked();
+  }
   /// Raises hardware-error bits on servo `id` now (e.g. kOverloadError).
   void inject_hardware_error(int id, std::uint8_t bits) {
     std::lock_guard<std::mutex> lock(m_);
@@ -349,9 +387,10 @@ class Emulator {
       if (r <= 0) break;  // EAGAIN, or EIO while no client has the slave open
       stats_.bytes_in += static_cast<std::size_t>(r);
       parser_.push(buf, static_cast<std::size_t>(r));
+      if (gated_) gate_blocked_ = true;
     }
     const int client_baud = options_.check_client_baud && slave_ >= 0 ? detail::get_baud(slave_) : 0;
-    while (parser_.next(packet_)) {
+    while (!gated_ && parser_.next(packet_)) {
       ++stats_.packets_in;
       replies_.clear();
       const double now = now_locked();
@@ -370,6 +409,11 @@ class Emulator {
         }
       } else {
         chain_.handle(packet_, now, client_baud, replies_);
+        if (packet_.instruction == static_cast<std::uint8_t>(Instruction::kSyncWrite)) {
+          ++stats_.sync_writes;
+          gated_ = gate_on_sync_write_;
+          sync_write_cv_.notify_all();
+        }
       }
       const double t0 = detail::monotonic_s() + (options_.pace ? packet_.wire_size * 10.0 / options_.baud : 0.0);
       for (Reply& r : replies_) schedule_locked(r, t0);
@@ -493,6 +537,10 @@ class Emulator {
   std::vector<std::size_t> fired_;   ///< timed faults already fired
   EmulatorStats stats_;              ///< counters
   mutable std::mutex m_;             ///< guards everything above but the fds
+  std::condition_variable sync_write_cv_;  ///< notified at every Sync Write (wait_sync_writes)
+  bool gate_on_sync_write_ = false;  ///< close the gate after every Sync Write (gate_on_sync_write)
+  bool gated_ = false;               ///< instructions wait until open_gate()
+  bool gate_blocked_ = false;        ///< bytes arrived while the gate was closed
   std::atomic<bool> running_{false}; ///< thread control
   std::thread thread_;               ///< the server
 };

@@ -105,6 +105,15 @@ class VirtualServo {
     if (!torque()) set_raw(xh430::kGoalPosition, 4, static_cast<std::int64_t>(std::lround(pos_)));
   }
 
+  /// Sets the output to `pulses` moving at `pulses_per_s`, as a plant outside the emulator measured it (the
+  /// hardware-in-the-loop bench: the joint angle comes from physics, not from this servo's own model). The goals
+  /// are left as they are; Present Position and Present Velocity follow at once.
+  void set_output(double pulses, double pulses_per_s) {
+    pos_ = pulses;
+    vel_ = pulses_per_s;
+    publish();
+  }
+
   /// Read of `length` bytes at `address` into `out` (Indirect Data resolved). Returns kAccess beyond the table.
   ErrorCode read(std::uint16_t address, std::uint16_t length, std::uint8_t* out) const {
     if (static_cast<std::size_t>(address) + length > xh430::kTableSize) return ErrorCode::kAccess;

@@ -25,13 +25,16 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "snakecpp/firmware/loop_clock.hpp"
+#include "snakecpp/mocap/motive_frame.hpp"
 #include "snakecpp/natnet/frame_of_data.hpp"
 #include "snakecpp/natnet/message.hpp"
 #include "snakecpp/natnet/model_definitions.hpp"
@@ -50,6 +53,7 @@ struct StreamServerOptions {
   std::vector<RigidBodyName> bodies;                 ///< what the model definitions describe
   double subscriber_timeout = 10.0;                  ///< a unicast client silent this long gets no more frames [s]
   std::uint64_t clock_frequency = 10000000;          ///< ticks per second of the frame stamps (a 10 MHz clock)
+  std::string application = "snakecpp natnet-serve"; ///< the server info's application name (Motive says "Motive")
 };
 
 /// Counters of a StreamServer.
@@ -61,6 +65,31 @@ struct StreamServerStats {
   std::size_t frames_sent = 0;     ///< frames sent (to each subscriber, or once to the group)
   std::size_t plays = 0;           ///< "TimelinePlay" requests that started the take
 };
+
+/// A rigid body `id` at floor pose `p`, `height` above the floor and level, in Motive's frame for `up_axis`; an
+/// untracked body (`valid` false) streams zeros with the tracking flag off, as Motive sends an occluded one.
+inline RigidBodyPose floor_rigid_body(std::int32_t id, const mocap::FloorPose& p, bool valid, double height,
+                                      std::string_view up_axis = "y") {
+  RigidBodyPose b;
+  b.id = id;
+  b.tracking_valid = valid;
+  if (!valid) return b;
+  const mocap::MotivePose m = mocap::motive_pose(p, height, up_axis);
+  for (int k = 0; k < 3; ++k) b.position[k] = static_cast<float>(m.position[k]);
+  for (int k = 0; k < 4; ++k) b.orientation[k] = static_cast<float>(m.orientation[k]);
+  return b;
+}
+
+/// Stamps `f` as captured (camera mid-exposure) at `capture` seconds of the monotonic clock, in a stream that
+/// started at `t0`: the frame's timestamp, its mid-exposure stamp in ticks of `clock_frequency`, and the 4.1
+/// precision timestamp.
+inline void stamp_capture(FrameOfData& f, double capture, double t0, std::uint64_t clock_frequency) {
+  f.timestamp = capture - t0;
+  f.stamp_mid_exposure = static_cast<std::uint64_t>(capture * static_cast<double>(clock_frequency));
+  const double whole = std::floor(capture);
+  f.precision_seconds = static_cast<std::uint32_t>(whole);
+  f.precision_fraction = static_cast<std::uint32_t>((capture - whole) * 4294967296.0);
+}
 
 /// See the file comment.
 class StreamServer {
@@ -81,7 +110,7 @@ class StreamServer {
       if (::setsockopt(data_fd_, IPPROTO_IP, IP_MULTICAST_IF, &server_addr_, sizeof server_addr_) != 0)
         throw std::runtime_error("natnet-serve: cannot multicast from " + o.server + ": " + std::strerror(errno));
     }
-    info_.application = "snakecpp natnet-serve";
+    info_.application = o.application;
     info_.natnet = o.version;
     info_.clock_frequency = o.clock_frequency;
     info_.data_port = static_cast<std::uint16_t>(o.data_port);
@@ -135,6 +164,13 @@ class StreamServer {
   void send_frame(const FrameOfData& f) {
     write_frame_of_data(out_, f, o_.version);
     send_frame_bytes(out_.data(), out_.size());
+  }
+  /// Stamps `f` as sent now (received = its mid-exposure stamp, transmit = now) and sends it: what Motive's
+  /// stamps say of a frame it streams as soon as it has solved it.
+  void transmit(FrameOfData& f) {
+    f.stamp_received = f.stamp_mid_exposure;
+    f.stamp_transmit = ticks_now();
+    send_frame(f);
   }
   /// Sends raw bytes as a frame would go (the emulator's malformed-packet fault).
   void send_frame_bytes(const std::uint8_t* data, std::size_t size) {
