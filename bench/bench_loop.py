@@ -5,7 +5,8 @@ Measured in one run of the installed `snake-controller --emulate --no-realtime` 
 (2400 cycles through a real pty; the byte counts are the driver's port counters, what crosses the RS-485 wire):
 
   bytes per cycle      = (bytes written + bytes read) / cycles           [controller.json]
-  protocol minimum     = Fast Sync Read request + its combined reply of Present Position (4 bytes per servo)
+  protocol minimum     = Fast Sync Read request + its combined reply of the loop's 6 bytes per servo (Bus
+                         Watchdog, Hardware Error Status and Present Position through Indirect Data 5..10)
                          + one Sync Write of 4 bytes per servo (the yaw Goal Velocity / pitch Goal Position),
                          with the packet layouts of the e-Manual (packets built by snakecpp.dynamixel, so stuffing
                          would count)
@@ -13,8 +14,8 @@ Measured in one run of the installed `snake-controller --emulate --no-realtime` 
   compute              = pose source (RK4 kinematic simulator) + ControlLoop::step + lift pattern, per cycle,
                          mean and 99th percentile [controller.json compute_us]
 
-Alternatives to the loop's choice are sized with the same packet builders: reading Present Velocity too (8 bytes
-per servo), plain Sync Read (a status packet per servo), writing yaw and pitch goals in two Sync Writes, and one
+Alternatives to the loop's choice are sized with the same packet builders: reading Present Position alone (4 bytes
+per servo, no health), reading Present Velocity too (8 bytes per servo), plain Sync Read (a status packet per servo), writing yaw and pitch goals in two Sync Writes, and one
 Bulk Write. The NumPy baseline (bench/numpy_baseline.py) times the same per-cycle compute (controller input +
 RK4 step) in the same run, for the C++/NumPy ratio.
 
@@ -63,6 +64,7 @@ def packet_sizes(n_servos: int) -> dict[str, int]:
     def status(length: int) -> int:
         return len(dxl.status_packet(1, 0, bytes(length)))
 
+    req6 = len(dxl.fast_sync_read_packet(228, 6, ids))  # Indirect Data 5..10
     req4 = len(dxl.fast_sync_read_packet(132, 4, ids))
     req8 = len(dxl.fast_sync_read_packet(128, 8, ids))
     sreq4 = len(dxl.sync_read_packet(132, 4, ids))
@@ -71,7 +73,9 @@ def packet_sizes(n_servos: int) -> dict[str, int]:
         len(dxl.sync_write_packet(116, 4, [(i, goal) for i in pitch]))
     bulk = len(dxl.bulk_write_packet([(i, 104 if i in yaw else 116, goal) for i in ids]))
     return {
-        "minimum (fast read 4 B + one sync write via indirect data)": req4 + fast_reply(4) + one_write,
+        "minimum (fast read 6 B, health + position, + one sync write via indirect data)": req6 + fast_reply(6)
+        + one_write,
+        "fast read 4 B (position only, no health) + one sync write": req4 + fast_reply(4) + one_write,
         "fast read 8 B (velocity too) + one sync write": req8 + fast_reply(8) + one_write,
         "plain sync read 4 B + one sync write": sreq4 + n_servos * status(4) + one_write,
         "fast read 4 B + two sync writes (no indirect)": req4 + fast_reply(4) + two_writes,

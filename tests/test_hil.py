@@ -36,6 +36,7 @@ def test_run_hil_lockstep_finishes_section_v_start(lockstep_run):
     out, s = lockstep_run
     assert s["controller_exit"] == 0, (s["controller_message"], (out / "controller" / "stderr.txt").read_text())
     assert s["controller_cause"] == "finished"
+    assert s["completed"] == 1 and s["steps_done"] == s["steps_planned"]
     assert s["timing"] == "lock-step"
     for f in ("config.toml", "log.csv", "controller.json", "faults.csv"):
         assert (out / "controller" / f).is_file(), f

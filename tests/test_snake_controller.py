@@ -23,7 +23,8 @@ from conftest import EXAMPLES, installed_program
 
 #: Exit codes of snake-controller (docs/firmware.md, "Exit codes").
 EXIT = {"finished": 0, "usage": 2, "start_refused": 3, "bus_fault": 4, "servo_lost": 5, "hardware_error": 6,
-        "missed_deadlines": 7, "stale_pose": 8, "joint_limit": 9, "sigint": 130, "sigterm": 143}
+        "missed_deadlines": 7, "stale_pose": 8, "joint_limit": 9, "watchdog_expired": 15, "sigint": 130,
+        "sigterm": 143}
 
 
 binary = installed_program  # the installed snake-controller (test_mocap_udp.py imports it from here)
@@ -188,9 +189,10 @@ def test_emulated_paper_run_tracks_like_simulate(tmp_path):
     assert np.abs(e_fw[settled][:, [2, 5]]).max() < 0.05
     # Every command inside the servo's limits: |u| within the velocity limit written at start (3.2 rad/s default).
     assert np.abs(fw.matrix("u", 9)).max() <= 3.2 + 1e-9
-    # Bytes per cycle: Fast Sync Read (31 out, 144 in) + one Sync Write (99 out) for 17 servos.
+    # Bytes per cycle: Fast Sync Read of 6 bytes per servo (31 out; 8 + 17 x 10 = 178 in: the watchdog and the
+    # hardware error ride with the angle) + one Sync Write (99 out) for 17 servos.
     assert res["bytes_written_per_cycle"] == pytest.approx(130, abs=2)
-    assert res["bytes_read_per_cycle"] == pytest.approx(144, abs=2)
+    assert res["bytes_read_per_cycle"] == pytest.approx(178, abs=2)
 
 
 # ---- real time on the standalone emulator's pty ----------------------------------------------------------------

@@ -66,10 +66,27 @@ def test_servo_that_disappears_stops_safely(tmp_path):
 def test_overload_stops_safely(tmp_path):
     r, out = run_faulty(tmp_path, "overload=7@1.0")
     assert r.returncode == EXIT["hardware_error"], r.stderr
-    assert "servo 7" in r.stderr and "hardware error" in r.stderr
+    # The per-cycle read carries Hardware Error Status: the message names the servo and the error itself.
+    assert "servo 7" in r.stderr and "hardware error (Overload Error; Hardware Error Status = 32)" in r.stderr
     res = check_safe_stop(out)
     s7 = res["emulator"]["servos"][6]
     assert s7["hardware_error"] != 0 and not s7["torque"]
+
+
+def test_bus_watchdog_expiry_mid_run_stops_naming_the_servo(tmp_path):
+    """A servo whose Bus Watchdog expired stops and ignores its goals with no alert bit: the per-cycle read of its
+    Bus Watchdog byte notices it in that cycle (exit 15)."""
+    r, out = run_faulty(tmp_path, "watchdog=9@1.5")
+    assert r.returncode == EXIT["watchdog_expired"], r.stderr
+    assert "joint 9 (yaw phi_4, servo 9): its Bus Watchdog expired" in r.stderr
+    res = check_safe_stop(out)
+    assert res["cause"] == "watchdog_expired"
+    # Noticed in the cycle it happened: the same step as a servo that vanishes at that time (its read times out).
+    r_lost, out_lost = run_faulty(tmp_path, "vanish=9@1.5", name="lost")
+    assert r_lost.returncode == EXIT["servo_lost"], r_lost.stderr
+    assert res["steps_done"] == json.loads((out_lost / "controller.json").read_text())["steps_done"]
+    assert res["safe_stop"]["watchdog_expired"] == [9]
+    assert fault_rows(out)[-1]["outcome"] == "watchdog_expired"
 
 
 def test_every_reply_lost_stops_as_lost_servo(tmp_path):

@@ -55,7 +55,7 @@ const char* kUsage =
     "  --emulate         run on an in-process emulated XH430-V350-R chain on a pseudo-terminal\n"
     "  --no-realtime     with --emulate: the emulator's virtual clock (as fast as the loop computes)\n"
     "  --fault SPEC      with --emulate: drop=P crc=P garbage=P late=P[:SECONDS] vanish=ID@SECONDS\n"
-    "                    overload=ID@SECONDS seed=N (repeatable)\n"
+    "                    overload=ID@SECONDS watchdog=ID@SECONDS seed=N (repeatable)\n"
     "  --model ID=NUM    with --emulate: emulated servo ID reports model number NUM (repeatable)\n"
     "  --position ID=RAD with --emulate: emulated servo ID starts at servo angle RAD instead of the [initial]\n"
     "                    shape (repeatable)\n"
@@ -63,7 +63,7 @@ const char* kUsage =
     "  --quiet           no progress line\n"
     "Exit status: 0 finished, 2 usage/config, 3 start refused, 4 bus fault, 5 servo lost, 6 hardware error,\n"
     "7 missed deadlines, 8 stale pose, 9 joint limit, 10 bad command, 11 log error, 12 wrong servo model,\n"
-    "13 homing failed, 14 pose source, 130 SIGINT, 143 SIGTERM.\n";
+    "13 homing failed, 14 pose source, 15 watchdog expired, 130 SIGINT, 143 SIGTERM.\n";
 
 /// What the real-time set-up achieved (controller.json "realtime_setup").
 struct RealtimeSetup {

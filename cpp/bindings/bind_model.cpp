@@ -3,6 +3,7 @@
 #include "snakecpp/math/angles.hpp"
 #include "snakecpp/planar/model.hpp"
 #include "snakecpp/planar/modes.hpp"
+#include "snakecpp/planar/lift_shape.hpp"
 #include "snakecpp/planar/support_margin.hpp"
 
 namespace snakecpp::python {
@@ -137,6 +138,33 @@ void bind_model(py::module_& m) {
       py::arg("wheel_mass") = mass.wheel_mass, py::arg("wheel_track") = mass.wheel_track,
       "Signed distance [m] from the centre of mass to the edge of the grounded tyres' support polygon at yaw angles "
       "phi (planar/support_margin.hpp): < 0, the mode tips onto a lifted wheel. Masses [kg], track [m].");
+  m.def(
+      "tyre_height_matrix",
+      [](const PlanarModeld& model, py::handle phi, double track) {
+        if (!(track >= 0 && track < 1)) throw std::invalid_argument("track must be 0 <= track < 1 m");
+        TyreHeightMatrix M;
+        tyre_height_matrix(model, to_vector<VectorN<double>>(phi, "phi", model.n()), track, M);
+        return Eigen::MatrixXd(M);
+      },
+      py::arg("model"), py::arg("phi"), py::arg("track"),
+      "(2n, n+2) first-order map from (z_0, w_x, w_y, a_0..a_{n-2}) to the heights of the 2n tyre bottoms, head tip "
+      "at the origin heading +x; row 2j the left tyre of pair j, 2j+1 the right (planar/lift_shape.hpp).");
+  m.def(
+      "lift_shape",
+      [](const PlanarModeld& model, py::handle phi, py::handle grounded, double lift_height, double track,
+         double limit, double ground_weight, double min_lift_fraction, int iterations) {
+        LiftShapeSettings s{lift_height, track, limit, ground_weight, min_lift_fraction, iterations};
+        LiftShape shape;
+        solve_lift_shape(model, to_vector<VectorN<double>>(phi, "phi", model.n()), to_grounded(grounded, model.n()),
+                         s, shape);
+        Eigen::MatrixXd tyres = Eigen::Map<const Eigen::MatrixXd>(shape.tyre_heights.data(), 2, model.n()).transpose();
+        return py::make_tuple(Eigen::VectorXd(shape.pitch), tyres);
+      },
+      py::arg("model"), py::arg("phi"), py::arg("grounded"), py::arg("lift_height"), py::arg("track"),
+      py::arg("limit") = 0.5, py::arg("ground_weight") = 30.0, py::arg("min_lift_fraction") = 0.8,
+      py::arg("iterations") = 6,
+      "Pitch angles (n-1,) that lift mode `grounded`'s wheels by lift_height [m] on a bent body, and the designed "
+      "tyre heights (n, 2): weighted least squares over both tyres of every pair (planar/lift_shape.hpp).");
   m.def(
       "hull_margin",
       [](py::handle points, py::handle com) {

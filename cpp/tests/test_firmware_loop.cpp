@@ -185,9 +185,10 @@ TEST(FirmwareLoop, TracksLikeTheKinematicExperiment) {
               worst_e, worst_gap, worst_phi);
   EXPECT_LT(worst_gap, 0.01);
   EXPECT_LT(worst_phi, 0.05);
-  // Bytes per cycle: Fast Sync Read request (14 + 17) + reply (8 + 17 x 8) + Sync Write (14 + 17 x 5).
+  // Bytes per cycle: Fast Sync Read request (14 + 17) + reply (8 + 17 x 10: Bus Watchdog, Hardware Error Status
+  // and Present Position of each servo) + Sync Write (14 + 17 x 5).
   EXPECT_NEAR(r.result.bytes_written_per_cycle, 31 + 99, 2.0);
-  EXPECT_NEAR(r.result.bytes_read_per_cycle, 144, 2.0);
+  EXPECT_NEAR(r.result.bytes_read_per_cycle, 8 + 17 * 10, 2.0);
 }
 
 TEST(FirmwareLoop, RefusesToStartWithoutEveryServo) {

@@ -55,8 +55,9 @@ REAL_TIME_CHUNK = 0.005
 #: Bus rate of the emulated servos (a pseudo-terminal carries any; the replies are paced at it).
 HIL_BAUD = 4_000_000
 #: The binary's reply allowance on the emulated bus [s]: the servos are a thread of another process on the same
-#: computer, whose replies a loaded machine can delay by several ms ([bus] emulator_latency_allowance says why).
-HIL_LATENCY_ALLOWANCE = 0.05
+#: computer, whose replies a loaded machine delays by several ms ([bus] emulator_latency_allowance says why), and in
+#: lock-step a read also waits for the plant's step (10-15 ms, more when the machine is busy).
+HIL_LATENCY_ALLOWANCE = 0.2
 
 def plant_columns(n: int) -> list[str]:
     """plant/log.csv: physics time, the Sync Write's index, the true poses of both control points, the age of the
@@ -330,9 +331,13 @@ def _summarize(config: Path, out: Path, cfg, code: int, stats: dict, real_time: 
     ctl_dir = out / "controller"
     report_path = ctl_dir / "controller.json"
     report = json.loads(report_path.read_text()) if report_path.is_file() else {}
+    # A run the binary stopped early is judged on the steps it did; `completed` (and controller_exit) say whether it
+    # ran them all, so that a campaign's [criteria] can ask for it (bench/campaigns/hil_mujoco.toml does).
     summary: dict[str, Any] = {"engine": "hil", "timing": "real-time" if real_time else "lock-step",
                                "controller_exit": code, "controller_cause": report.get("cause"),
-                               "controller_message": report.get("message"), "plant": stats}
+                               "controller_message": report.get("message"),
+                               "completed": 1 if code == 0 and report.get("steps_done") == cfg.steps else 0,
+                               "steps_done": report.get("steps_done"), "plant": stats}
     log_path = ctl_dir / "log.csv"
     if log_path.is_file():
         ctl = read_log(log_path)

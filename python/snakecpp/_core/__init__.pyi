@@ -11,7 +11,7 @@ from . import dynamixel
 from . import calib
 from . import firmware
 from . import natnet
-__all__: list[str] = ['Config', 'ConfigKey', 'ControlInput', 'ControlLoop', 'ControlSection', 'ControllerGains', 'Engine', 'EngineSection', 'KinematicEngine', 'KinematicSimulator', 'MAX_WHEELS', 'MocapSection', 'ObjectSection', 'PlanarModel', 'PredictiveModeSelector', 'RobotSection', 'SpatialSection', 'StepRecord', 'Target', 'TargetSection', 'TwoPointController', 'calib', 'candidate_modes', 'config_schema', 'dynamixel', 'firmware', 'hull_margin', 'load_config', 'log_columns', 'natnet', 'parse_config', 'run_experiment', 'spatial', 'support_margin', 'wrap_angles']
+__all__: list[str] = ['Config', 'ConfigKey', 'ControlInput', 'ControlLoop', 'ControlSection', 'ControllerGains', 'Engine', 'EngineSection', 'KinematicEngine', 'KinematicSimulator', 'MAX_WHEELS', 'MocapSection', 'ObjectSection', 'PlanarModel', 'PredictiveModeSelector', 'RobotSection', 'SpatialSection', 'StepRecord', 'Target', 'TargetSection', 'TwoPointController', 'calib', 'candidate_modes', 'config_schema', 'dynamixel', 'firmware', 'hull_margin', 'lift_shape', 'load_config', 'log_columns', 'natnet', 'parse_config', 'run_experiment', 'spatial', 'support_margin', 'tyre_height_matrix', 'wrap_angles']
 class PlanarModel:
     """
     Planar kinematic model (Section III): n wheels, 2n links of length l.
@@ -797,6 +797,10 @@ def hull_margin(points: typing.Any, com: typing.Any) -> float:
     """
     Signed distance [m] from com to the edge of the convex hull of points (k, 2), positive inside; NaN when fewer than three points span a hull.
     """
+def lift_shape(model: PlanarModel, phi: typing.Any, grounded: typing.Any, lift_height: typing.SupportsFloat | typing.SupportsIndex, track: typing.SupportsFloat | typing.SupportsIndex, limit: typing.SupportsFloat | typing.SupportsIndex = 0.5, ground_weight: typing.SupportsFloat | typing.SupportsIndex = 30.0, min_lift_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.8, iterations: typing.SupportsInt | typing.SupportsIndex = 6) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]]:
+    """
+    Pitch angles (n-1,) that lift mode `grounded`'s wheels by lift_height [m] on a bent body, and the designed tyre heights (n, 2): weighted least squares over both tyres of every pair (planar/lift_shape.hpp).
+    """
 def load_config(path: str, overrides: typing.Any = None) -> Config:
     """
     Reads and checks a config file; ValueError names a bad key and its range. overrides: {"section.key": value} or ["section.key=value"], applied before the check.
@@ -816,6 +820,10 @@ def run_experiment(loop: ControlLoop, engine: Engine, log_path: str, steps: typi
 def support_margin(model: PlanarModel, phi: typing.Any, grounded: typing.Any, link_mass: typing.SupportsFloat | typing.SupportsIndex = 0.1, wheel_mass: typing.SupportsFloat | typing.SupportsIndex = 0.01, wheel_track: typing.SupportsFloat | typing.SupportsIndex = 0.026) -> float:
     """
     Signed distance [m] from the centre of mass to the edge of the grounded tyres' support polygon at yaw angles phi (planar/support_margin.hpp): < 0, the mode tips onto a lifted wheel. Masses [kg], track [m].
+    """
+def tyre_height_matrix(model: PlanarModel, phi: typing.Any, track: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    (2n, n+2) first-order map from (z_0, w_x, w_y, a_0..a_{n-2}) to the heights of the 2n tyre bottoms, head tip at the origin heading +x; row 2j the left tyre of pair j, 2j+1 the right (planar/lift_shape.hpp).
     """
 def wrap_angles(angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
     """

@@ -82,19 +82,12 @@ def tyre_height_matrix(n: int, link_length: float, phi: np.ndarray, track: float
 
     z_0 is the height of the head tip, (w_x, w_y) a small tilt of the whole body about the head tip (rotation
     vector, world axes with theta_h = 0), a_k the pitch angles. Row 2j is the left tyre of pair j, 2j+1 the right.
+    The C++ one (``snakecpp._core.tyre_height_matrix``, cpp/include/snakecpp/planar/lift_shape.hpp).
     """
-    wheels, theta = planar_wheels(n, link_length, phi)
-    back = -np.stack([np.cos(theta), np.sin(theta)], axis=1)
-    left = np.stack([-np.sin(theta), np.cos(theta)], axis=1)
-    M = np.zeros((2 * n, n + 2))
-    for j in range(n):
-        for s, side in ((0, 1.0), (1, -1.0)):
-            T = wheels[j] + side * track * left[j]
-            r = M[2 * j + s]
-            r[0], r[1], r[2] = 1.0, T[1], -T[0]  # dz = w_x y - w_y x
-            if j:
-                r[3:3 + j] = np.einsum("kd,kd->k", T - wheels[:j], back[:j])
-    return M
+    from .. import _core
+
+    return np.asarray(_core.tyre_height_matrix(_core.PlanarModel(n, link_length), np.asarray(phi, dtype=float),
+                                               float(track)))
 
 
 def pitch_targets_tyres(
@@ -118,27 +111,20 @@ def pitch_targets_tyres(
     wheel: seen in the caging shape of Section VI-A). Lifted tyres designed below ``min_lift_fraction`` of the
     lift get their weight raised and the fit is redone (at most ``iterations`` times).
 
+    This is the shape that ``snake-controller`` commands to the pitch servos too: the one C++ solve,
+    ``snakecpp._core.lift_shape`` (cpp/include/snakecpp/planar/lift_shape.hpp).
+
     Returns (pitch angles (n-1,), designed tyre heights (n, 2)).
     """
+    from .. import _core
+
     g = np.asarray(grounded, dtype=bool)
     if g.shape != (n,):
         raise ValueError(f"grounded has shape {g.shape}, expected ({n},)")
     if not g.any():
         raise ValueError("grounded: a mode must ground at least one wheel")
-    M = tyre_height_matrix(n, link_length, phi, track)
-    target = np.repeat(np.where(g, 0.0, float(lift_height)), 2)
-    weight = np.repeat(np.where(g, ground_weight, 1.0), 2)
-    lifted = np.repeat(~g, 2)
-    # A light ridge on the pitch angles (1 mm of height per rad) picks the smallest shape in any null space.
-    ridge = np.zeros((n - 1, n + 2))
-    ridge[:, 3:] = 1e-3 * np.eye(n - 1)
-    for _ in range(iterations):
-        A = np.vstack([M * weight[:, None], ridge])
-        b = np.concatenate([target * weight, np.zeros(n - 1)])
-        x = np.linalg.lstsq(A, b, rcond=None)[0]
-        z = M @ x
-        low = lifted & (z < min_lift_fraction * lift_height)
-        if not low.any():
-            break
-        weight[low] *= 4.0
-    return np.clip(x[3:], -limit, limit), z.reshape(n, 2)
+    pitch, tyres = _core.lift_shape(_core.PlanarModel(n, link_length), np.asarray(phi, dtype=float), g,
+                                    float(lift_height), float(track), limit=float(limit),
+                                    ground_weight=float(ground_weight), min_lift_fraction=float(min_lift_fraction),
+                                    iterations=int(iterations))
+    return np.asarray(pitch), np.asarray(tyres)

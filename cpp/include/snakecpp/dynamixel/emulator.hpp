@@ -25,7 +25,7 @@
 /// Faults (FaultConfig; or inject() for the next N replies): dropped replies, corrupted CRC, garbage
 /// bytes before a reply, late replies (sent `late_s` later, after the driver has timed out), instructions
 /// corrupted on the way in (the servo answers CRC Error), a servo that disappears at a time, a servo that
-/// overloads at a time (Overload Error, torque off, alert bit).
+/// overloads at a time (Overload Error, torque off, alert bit), a servo whose Bus Watchdog expires at a time.
 ///
 /// \warning One client at a time: the pty has one slave side. The emulator keeps its own slave descriptor
 /// open so that a client can close and reopen the port.
@@ -83,6 +83,8 @@ struct FaultConfig {
   double rx_crc = 0;                  ///< probability that an instruction arrives corrupted (servo: CRC Error)
   std::vector<TimedFault> vanish;     ///< servos that disappear from the bus at a time
   std::vector<TimedFault> overload;   ///< servos that raise Overload Error at a time
+  /// servos whose Bus Watchdog expires at a time, as if the bus had been silent for them longer than its interval
+  std::vector<TimedFault> watchdog;
   std::uint64_t seed = 1;             ///< random seed
 };
 
@@ -502,22 +504,26 @@ class Emulator {
   /// Fires vanish / overload events whose time has come (lock held).
   void timed_faults_locked() {
     const double now = now_locked();
-    auto fire = [&](const std::vector<TimedFault>& list, bool overload) {
+    enum Kind { kVanish, kOverload, kWatchdog };
+    auto fire = [&](const std::vector<TimedFault>& list, Kind kind) {
       for (std::size_t k = 0; k < list.size(); ++k) {
         const TimedFault& tf = list[k];
-        const std::size_t key = k * 2 + (overload ? 1 : 0);
+        const std::size_t key = k * 3 + static_cast<std::size_t>(kind);
         if (now < tf.at_s || std::find(fired_.begin(), fired_.end(), key) != fired_.end()) continue;
         const int i = chain_.index_of(tf.id);
         if (i < 0) continue;
         fired_.push_back(key);
-        if (overload)
+        if (kind == kOverload)
           chain_.at(static_cast<std::size_t>(i)).inject_hardware_error(kOverloadError);
+        else if (kind == kWatchdog)
+          chain_.at(static_cast<std::size_t>(i)).expire_watchdog();
         else
           chain_.set_absent(static_cast<std::size_t>(i), true);
       }
     };
-    fire(options_.faults.vanish, false);
-    fire(options_.faults.overload, true);
+    fire(options_.faults.vanish, kVanish);
+    fire(options_.faults.overload, kOverload);
+    fire(options_.faults.watchdog, kWatchdog);
   }
 
   EmulatorOptions options_;          ///< settings
@@ -593,7 +599,7 @@ inline std::pair<int, int> parse_model(const std::string& v) {
 }
 
 /// Adds one fault spec to `f`: "drop=P", "crc=P", "garbage=P", "late=P" or "late=P:SECONDS",
-/// "vanish=ID@SECONDS", "overload=ID@SECONDS", "seed=N". \throws std::invalid_argument naming the spec.
+/// "vanish=ID@SECONDS", "overload=ID@SECONDS", "watchdog=ID@SECONDS", "seed=N". \throws std::invalid_argument naming the spec.
 inline void parse_fault(const std::string& spec, FaultConfig& f) {
   const std::size_t eq = spec.find('=');
   const std::string key = spec.substr(0, eq);
@@ -601,7 +607,7 @@ inline void parse_fault(const std::string& spec, FaultConfig& f) {
   auto bad = [&]() -> std::invalid_argument {
     return std::invalid_argument("fault spec '" + spec +
                                  "': need drop=P, crc=P, garbage=P, late=P[:SECONDS], rxcrc=P, vanish=ID@SECONDS, "
-                                 "overload=ID@SECONDS or seed=N, with 0 <= P <= 1");
+                                 "overload=ID@SECONDS, watchdog=ID@SECONDS or seed=N, with 0 <= P <= 1");
   };
   if (eq == std::string::npos || val.empty()) throw bad();
   try {
@@ -623,12 +629,12 @@ inline void parse_fault(const std::string& spec, FaultConfig& f) {
         if (!secs.empty()) f.late_s = std::stod(secs);
         if (!(f.late_s >= 0 && f.late_s <= 10)) throw bad();
       }
-    } else if (key == "vanish" || key == "overload") {
+    } else if (key == "vanish" || key == "overload" || key == "watchdog") {
       const std::size_t at = val.find('@');
       if (at == std::string::npos) throw bad();
       TimedFault tf{std::stoi(val.substr(0, at)), std::stod(val.substr(at + 1))};
       if (tf.id < 0 || tf.id > kMaxId || !(tf.at_s >= 0)) throw bad();
-      (key == "vanish" ? f.vanish : f.overload).push_back(tf);
+      (key == "vanish" ? f.vanish : key == "overload" ? f.overload : f.watchdog).push_back(tf);
     } else if (key == "seed") {
       f.seed = std::stoull(val);
     } else {

@@ -211,6 +211,11 @@ class VirtualServo {
 
   /// An instruction reached this servo at time `now` (feeds the watchdog).
   void feed_watchdog(double now) { last_instruction_ = now; }
+  /// Expires an armed Bus Watchdog now (with the torque on), as a bus silent for this servo past its interval
+  /// would: the servo stops and refuses goals until Bus Watchdog is written 0 (fault injection).
+  void expire_watchdog() {
+    if (torque() && static_cast<std::int8_t>(mem_[xh430::kBusWatchdog]) > 0) mem_[xh430::kBusWatchdog] = 0xFF;
+  }
 
   /// Advances the output by `dt` seconds ending at time `now` (watchdog checked first).
   void step(double dt, double now) {

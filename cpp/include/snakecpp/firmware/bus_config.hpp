@@ -14,7 +14,8 @@
 ///     ids = [1, 2, ..., 17]               # servo ID of joints 1..2n-1 (paper numbering: odd yaw, even pitch)
 ///     direction = [1, -1, ...]            # +1 / -1 per joint: the servo's positive sense vs the joint's
 ///     zero_offset = [0.0, ...]            # servo angle [rad] (0 = raw 2048) at joint angle 0
-///     lift_angle = 0.05                   # [rad], the pitch bend that lifts a wheel (firmware/lift_pattern.hpp)
+///     lift_angle = 0.05                   # [rad]: a wheel lifts by 2 l sin(lift_angle)
+///     lift_shape = "solved"               # the shape for the measured yaw angles (planar/lift_shape.hpp)
 ///
 /// Every key, its default and its range: docs/firmware.md ("[bus]").
 ///
@@ -34,6 +35,10 @@ using config::Range;
 using config::TableReader;
 
 /// [bus]: the servo bus of `snake-controller`.
+/// How the pitch goals of a mode are made: solved for the measured yaw angles (planar/lift_shape.hpp), or the
+/// paper's fixed pattern around each lifted wheel (firmware/lift_pattern.hpp, exact for a straight body only).
+enum class LiftShapeKind { kSolved, kPattern };
+
 struct BusConfig {
   std::string port = "/dev/ttyUSB0";   ///< serial device (overridden by --port)
   int baud = 4000000;                  ///< bus rate, one of the XH430 rates (overridden by --baud)
@@ -41,6 +46,7 @@ struct BusConfig {
   std::vector<double> direction;       ///< +1 or -1 per joint; default all +1
   std::vector<double> zero_offset;     ///< servo angle at joint angle 0, per joint [rad]; default 0
   double lift_angle = 0.05;            ///< pitch bend that lifts a wheel [rad]
+  LiftShapeKind lift_shape = LiftShapeKind::kSolved;  ///< how the pitch goals of a mode are made
   double pitch_limit = 0.5;            ///< largest |pitch goal| ever sent [rad]; 2 lift_angle must fit
   double velocity_limit = 3.2;         ///< yaw |goal velocity| limit, written to Velocity Limit (44) [rad/s]: under the
                                        ///< XH430-V350-R's no-load speed, 31 rev/min = 3.25 rad/s at 24 V (e-Manual)
@@ -122,6 +128,11 @@ inline BusConfig read_bus_config(const toml::table& doc, const config::Context& 
                             false, "servo angle at joint angle 0, per joint [rad]", "2n-1 zeros", "2n-1");
   b.lift_angle = r.number("lift_angle", b.lift_angle, Range::closed(0, 0.35),
                           "pitch bend that lifts a wheel by 2 l sin(lift_angle) [rad]");
+  b.lift_shape = r.string("lift_shape", "solved", {"solved", "pattern"},
+                          "pitch goals of a mode: solved for the measured yaw angles (both tyres of every pair at "
+                          "2 l sin(lift_angle)), or the fixed +a, -2a, +a pattern (straight body only)") == "pattern"
+                     ? LiftShapeKind::kPattern
+                     : LiftShapeKind::kSolved;
   b.pitch_limit = r.number("pitch_limit", b.pitch_limit, Range::open_closed(0, kPi<double> / 2),
                            "largest |pitch goal| ever sent [rad], >= 2 lift_angle");
   if (2 * b.lift_angle > b.pitch_limit)

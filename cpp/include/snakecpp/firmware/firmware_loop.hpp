@@ -10,7 +10,7 @@
 ///     return exit_code(r.cause);
 ///
 /// Before the first cycle (unless [bus] homing = false): the homing move (firmware/homing.hpp) brings the joints
-/// to [initial] phi and the first mode's lift pattern at [bus] homing_speed on the same clock and bus; the
+/// to [initial] phi and the first mode's lift shape at [bus] homing_speed on the same clock and bus; the
 /// experiment's clock (t = 0, cycle 0) starts only when every joint has arrived within [bus] homing_tolerance.
 ///
 /// One cycle k (period dt = [control] dt, deadline k dt):
@@ -18,14 +18,15 @@
 ///   2. read every joint (one Fast Sync Read, falling back to Sync Read; the driver retries transient faults
 ///      [bus] retries times; every fault goes to faults.csv);
 ///   3. the head pose source observes the joints; a pose older than [mocap] stale_timeout stops the loop;
-///   4. ControlLoop::step(head, phi) -> u and the mode; lift_pattern -> the pitch goals of the mode;
+///   4. ControlLoop::step(head, phi) -> u and the mode; the pitch goals that lift the mode's wheels at the measured
+///      yaw angles ([bus] lift_shape: "solved", planar/lift_shape.hpp; or "pattern", firmware/lift_pattern.hpp);
 ///   5. one Sync Write of the yaw goal velocities and the pitch goal positions (JointBus range-checks both);
 ///   6. one row of log.csv (the columns of `snakecpp simulate`): with [bus] log_thread (default) a copy into a
 ///      preallocated ring that a writer thread formats and flushes (firmware/log_ring.hpp); else formatted and
 ///      flushed here.
 ///
 /// The loop ends at the last step, or on a signal, a bus fault that retries did not clear, a lost servo, a
-/// hardware alert, [bus] max_missed consecutive missed deadlines, a stale pose, a yaw joint past [bus] yaw_limit,
+/// hardware error (named by its Hardware Error Status bits), a Bus Watchdog that expired (exit 15), [bus] max_missed consecutive missed deadlines, a stale pose, a yaw joint past [bus] yaw_limit,
 /// a non-finite input, or a log write error. Whatever the cause, the safe stop follows (JointBus::safe_stop:
 /// velocities 0, torque off), then the log is flushed and closed. LoopResult::cause gives the exit status.
 ///
@@ -58,6 +59,7 @@
 #include "snakecpp/firmware/homing.hpp"
 #include "snakecpp/firmware/joint_bus.hpp"
 #include "snakecpp/firmware/lift_pattern.hpp"
+#include "snakecpp/planar/lift_shape.hpp"
 #include "snakecpp/firmware/log_ring.hpp"
 #include "snakecpp/firmware/loop_clock.hpp"
 #include "snakecpp/mocap/pose_source.hpp"
@@ -167,6 +169,8 @@ class FirmwareLoop {
           lateness(steps(cfg), 0.0), cycle_time(steps(cfg), 0.0), pose_time(steps(cfg), 0.0),
           compute_time(steps(cfg), 0.0), bus_time(steps(cfg), 0.0), log_time(steps(cfg), 0.0),
           pitch_goal(VectorN<double>::Zero(cfg.robot.n - 1)),
+          lift_model(cfg.robot.n, cfg.robot.link_length),
+          lift(std::make_unique<LiftShape>()),
           row(loop.record()) {
       res.steps_planned = cfg.steps();
       res.dt = cfg.control.dt;
@@ -197,6 +201,8 @@ class FirmwareLoop {
     FaultLog faults;                         ///< faults.csv
     std::vector<double> lateness, cycle_time, pose_time, compute_time, bus_time, log_time;  ///< per cycle [s]
     VectorN<double> pitch_goal;              ///< the pitch goals of the current mode
+    PlanarModeld lift_model;                 ///< the geometry the lift shape is designed on
+    std::unique_ptr<LiftShape> lift;         ///< its workspace (tens of kB: on the heap, sized at start)
     StepRecord row;                          ///< the row being logged (a fixed-capacity copy)
     bool safe_stop_due = false;              ///< start-up may have written to the servos
     // From begin_experiment() on:
@@ -313,7 +319,7 @@ class FirmwareLoop {
       set_cause(r, StopCause::kBadCommand, r.msg);
       return false;
     }
-    lift_pattern(cfg_.robot.n, rec.grounded, bus_cfg_.lift_angle, r.pitch_goal);
+    pitch_goals(r.lift_model, *r.lift, rec.grounded, phi, r.pitch_goal);
     const double t_ctl = monotonic_now();
     // 5. write
     const dynamixel::BusStatus st = joints_.write(rec.u, r.pitch_goal);
@@ -358,14 +364,14 @@ class FirmwareLoop {
       return false;
     }
     note_recovered(r, t, k, "read", st);
-    const int alert = joints_.alert_slot();
-    if (st.alert() || alert >= 0) {
-      r.faults.write(t, k, "read", "alert", st);
-      std::snprintf(r.msg, sizeof r.msg,
-                    "step %d (t = %.3f s): %s reports a hardware error (alert bit; read Hardware Error Status, "
-                    "address 70, and reboot it)",
-                    k, k * r.res.dt, alert >= 0 ? joints_.map().describe(alert).c_str() : describe_id(st.id).c_str());
-      set_cause(r, StopCause::kHardwareError, r.msg);
+    // The servos' health came with the angles (JointBus::kReadAddress).
+    char when[48];
+    std::snprintf(when, sizeof when, "step %d (t = %.3f s)", k, k * r.res.dt);
+    const StopCause health = servo_health(st, when, r.msg, sizeof r.msg);
+    if (health != StopCause::kFinished) {
+      if (health == StopCause::kHardwareError) r.faults.write(t, k, "read", "alert", st);
+      else r.faults.note(t, k, "read", "watchdog_expired", r.msg);
+      set_cause(r, health, r.msg);
       return false;
     }
     const VectorN<double>& phi = joints_.phi();
@@ -550,6 +556,49 @@ class FirmwareLoop {
     r.res.message = m;
   }
 
+  /// The servos' health in the last read (JointBus::kReadAddress, and the status packets' alert bit): kHardwareError
+  /// naming the servo and the Hardware Error Status bits, kWatchdogExpired naming the servo, or kFinished when every
+  /// servo is well. `when` begins the message written to `msg`.
+  StopCause servo_health(const dynamixel::BusStatus& st, const char* when, char* msg, std::size_t size) const {
+    const int hw = joints_.hardware_error_slot();
+    const int alert = hw >= 0 ? hw : joints_.alert_slot();
+    if (st.alert() || alert >= 0) {
+      char bits[128] = "alert bit";
+      if (hw >= 0) dynamixel::hardware_error_text(joints_.hardware_error(hw), bits, sizeof bits);
+      std::snprintf(msg, size,
+                    "%s: %s reports a hardware error (%s; Hardware Error Status = %d): it shut down; find the cause, "
+                    "then reboot it (Reboot instruction or power)",
+                    when, alert >= 0 ? joints_.map().describe(alert).c_str() : describe_id(st.id).c_str(), bits,
+                    hw >= 0 ? joints_.hardware_error(hw) : -1);
+      return StopCause::kHardwareError;
+    }
+    const int lapsed = joints_.watchdog_expired_slot();
+    if (lapsed >= 0) {
+      std::snprintf(msg, size,
+                    "%s: %s: its Bus Watchdog expired, so it stopped and ignores its goals: no instruction reached "
+                    "it for more than [bus] watchdog = %.3f s (a stalled loop, or the bus lost for that servo)",
+                    when, joints_.map().describe(lapsed).c_str(), bus_cfg_.watchdog);
+      return StopCause::kWatchdogExpired;
+    }
+    return StopCause::kFinished;
+  }
+
+  /// The pitch goals that lift the wheels of mode `grounded` at yaw angles `phi` ([bus] lift_shape): the solved shape
+  /// of planar/lift_shape.hpp (lift height 2 l sin(lift_angle), both tyres of every pair, within pitch_limit), or
+  /// the fixed pattern of firmware/lift_pattern.hpp. Allocation-free: `ws` is sized at start.
+  void pitch_goals(const PlanarModeld& model, LiftShape& ws, const Grounded& grounded, const VectorN<double>& phi,
+                   VectorN<double>& out) const {
+    if (bus_cfg_.lift_shape == LiftShapeKind::kPattern) {
+      lift_pattern(model.n(), grounded, bus_cfg_.lift_angle, out);
+      return;
+    }
+    LiftShapeSettings s;
+    s.lift_height = 2 * model.link_length() * std::sin(bus_cfg_.lift_angle);
+    s.track = cfg_.robot.mass.wheel_track;
+    s.limit = bus_cfg_.pitch_limit;
+    out = solve_lift_shape(model, phi, grounded, s, ws);
+  }
+
   /// The homing move (firmware/homing.hpp) on the loop's clock and bus. Returns false with res.cause / message
   /// set when it failed (bus trouble, a hardware alert, a signal, or the time limit); the caller runs the safe stop.
   bool home(const RobotState& init, const volatile std::sig_atomic_t* stop, FaultLog& faults, LoopResult& res) {
@@ -557,7 +606,9 @@ class FirmwareLoop {
     // The first mode is the one the experiment's first step selects from the start shape.
     ControlLoop<PlanarModeld> probe(planar_loop_spec(cfg_));
     VectorN<double> pitch_target = VectorN<double>::Zero(n - 1);
-    lift_pattern(n, probe.step(init.head, init.phi).grounded, bus_cfg_.lift_angle, pitch_target);
+    const PlanarModeld model(n, cfg_.robot.link_length);
+    auto lift = std::make_unique<LiftShape>();
+    pitch_goals(model, *lift, probe.step(init.head, init.phi).grounded, init.phi, pitch_target);
     HomingMove move(init.phi, pitch_target, bus_cfg_, res.dt);
     move.begin(joints_.phi(), joints_.pitch());
     VectorN<double> u = VectorN<double>::Zero(n), pitch_goal = pitch_target;
@@ -589,12 +640,11 @@ class FirmwareLoop {
                       st.attempts, st.message().c_str());
         return fail(st.fault == dynamixel::Fault::kTimeout ? StopCause::kServoLost : StopCause::kBusFault, "failed");
       }
-      const int alert = joints_.alert_slot();
-      if (st.alert() || alert >= 0) {
-        std::snprintf(msg, sizeof msg, "homing (t = %.3f s): %s reports a hardware error (alert bit)", clock_.now(),
-                      alert >= 0 ? joints_.map().describe(alert).c_str() : "a servo");
-        return fail(StopCause::kHardwareError, "alert");
-      }
+      char when[48];
+      std::snprintf(when, sizeof when, "homing (t = %.3f s)", clock_.now());
+      const StopCause health = servo_health(st, when, msg, sizeof msg);
+      if (health != StopCause::kFinished)
+        return fail(health, health == StopCause::kHardwareError ? "alert" : "watchdog_expired");
       const HomingMove::Phase phase = move.step(joints_.phi(), joints_.pitch(), u, pitch_goal);
       if (phase == HomingMove::kTimedOut) {
         const int w = move.worst_slot();

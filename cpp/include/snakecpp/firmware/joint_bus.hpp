@@ -9,7 +9,8 @@
 ///     JointBus joints(bus, JointMap(n, bus_cfg), bus_cfg);
 ///     joints.start();                             // throws StartError naming the joint and the reason
 ///     for (;;) {
-///       BusStatus st = joints.read();             // one Fast Sync Read of Present Position (falls back)
+///       BusStatus st = joints.read();             // one Fast Sync Read: watchdog, hardware error, position
+///       joints.watchdog_expired_slot();           // -1, or the first servo whose Bus Watchdog expired
 ///       joints.phi();  joints.pitch();            // joint angles [rad]
 ///       st = joints.write(u, pitch_goal);         // one Sync Write: yaw Goal Velocity + pitch Goal Position
 ///     }
@@ -20,7 +21,8 @@
 /// dynamixel/servo_models.hpp lists them), torque
 /// off, Hardware Error Status must be 0, Return Delay Time, Operating Mode (velocity for yaw joints, position for
 /// pitch joints), Velocity Limit, Profile Velocity of the pitch joints, Indirect Address 1..4 -> the four bytes
-/// of the joint's goal (Goal Velocity 104 on yaw servos, Goal Position 116 on pitch servos), Goal Position = the
+/// of the joint's goal (Goal Velocity 104 on yaw servos, Goal Position 116 on pitch servos), Indirect Address 5..10
+/// -> what each cycle reads (Bus Watchdog, Hardware Error Status, Present Position: kReadAddress), Goal Position = the
 /// present position, torque on, Bus Watchdog. Any refusal throws StartError; nothing moves before every servo
 /// passed.
 ///
@@ -85,7 +87,7 @@ class JointBus {
   /// The servos of `map` on `bus` with the [bus] settings `cfg`. The bus must be open.
   JointBus(dynamixel::Bus& bus, JointMap map, const BusConfig& cfg)
       : bus_(bus), map_(std::move(map)), cfg_(cfg),
-        read_(dynamixel::xh430::kPresentPosition, 4, map_.ids(), cfg.fast_read),
+        read_(kReadAddress, kReadLength, map_.ids(), cfg.fast_read),
         write_(dynamixel::xh430::kIndirectData1, 4, map_.ids()),
         raw_pos_(static_cast<std::size_t>(map_.joints()), 0),
         min_pos_(static_cast<std::size_t>(map_.joints()), 0),
@@ -175,13 +177,20 @@ class JointBus {
       std::uint8_t ia[8];
       for (int k = 0; k < 4; ++k) put_le(ia + 2 * k, static_cast<std::uint32_t>(goal + k), 2);
       check(s, bus_.write(id, xh430::kIndirectAddress1, ia, 8), "write Indirect Address 1..4");
+      // Indirect Address 5..10 -> what every cycle reads of this servo (kReadAddress: the health bytes first).
+      const std::uint16_t health[kReadLength] = {xh430::kBusWatchdog, xh430::kHardwareErrorStatus,
+                                                 xh430::kPresentPosition, xh430::kPresentPosition + 1,
+                                                 xh430::kPresentPosition + 2, xh430::kPresentPosition + 3};
+      std::uint8_t ib[2 * kReadLength];
+      for (int k = 0; k < kReadLength; ++k) put_le(ib + 2 * k, health[k], 2);
+      check(s, bus_.write(id, xh430::kIndirectAddress1 + 8, ib, 2 * kReadLength), "write Indirect Address 5..10");
     }
     bus_.set_return_delay_s(cfg_.return_delay * xh430::kReturnDelayUnitS);
     // Hold the pitch joints where they are, then torque on, then arm the watchdog.
     const BusStatus rs = read_.read(bus_);
     if (!rs.ok()) throw StartError("start refused: reading the joints failed: " + rs.message());
     for (int s = 0; s < m; ++s) {
-      raw_pos_[static_cast<std::size_t>(s)] = read_.value(static_cast<std::size_t>(s), xh430::item("Present Position"));
+      raw_pos_[static_cast<std::size_t>(s)] = get_raw(s);
       if (!JointMap::is_yaw(s)) set(s, "Goal Position", clamp_position(s, raw_pos_[static_cast<std::size_t>(s)]));
       else set(s, "Goal Velocity", 0);
     }
@@ -206,6 +215,28 @@ class JointBus {
   const VectorN<double>& phi() const { return phi_; }
   /// Pitch angles of wheels 0..n-2 of the last successful read [rad].
   const VectorN<double>& pitch() const { return pitch_; }
+  /// What a cycle reads of every servo, through Indirect Data 5..10 (Indirect Address 5..10 are set at start): its
+  /// Bus Watchdog (98), its Hardware Error Status (70) and its Present Position (132, 4 bytes). One Fast Sync Read
+  /// so carries each servo's health with its angle: a watchdog that expired mid-run (the servo stopped and ignores
+  /// its goals until Bus Watchdog is written 0) and the cause of a hardware error are seen in the cycle they happen.
+  static constexpr std::uint16_t kReadAddress = dynamixel::xh430::kIndirectData1 + 4;
+  static constexpr int kReadLength = 6;
+
+  /// The first servo (slot order) whose Bus Watchdog read -1 (expired) in the last read, or -1.
+  int watchdog_expired_slot() const {
+    for (int s = 0; s < map_.joints(); ++s)
+      if (read_.data(static_cast<std::size_t>(s))[0] == 0xFF) return s;
+    return -1;
+  }
+  /// Hardware Error Status of slot `s` in the last read (dynamixel::HardwareError bits; 0: none).
+  std::uint8_t hardware_error(int s) const { return read_.data(static_cast<std::size_t>(s))[1]; }
+  /// The first servo (slot order) with a Hardware Error Status bit set in the last read, or -1.
+  int hardware_error_slot() const {
+    for (int s = 0; s < map_.joints(); ++s)
+      if (hardware_error(s) != 0) return s;
+    return -1;
+  }
+
   /// The first servo (slot order) whose error byte in the last read carries the alert bit, or -1.
   int alert_slot() const {
     for (int s = 0; s < map_.joints(); ++s)
@@ -332,7 +363,7 @@ class JointBus {
     check(s, bus_.write(map_.id(s), name, value), std::string("write ") + name + " = " + std::to_string(value));
   }
   std::int32_t get_raw(int s) const {
-    return dynamixel::get_value(read_.data(static_cast<std::size_t>(s)), 4, true);
+    return dynamixel::get_value(read_.data(static_cast<std::size_t>(s)) + 2, 4, true);
   }
   std::int32_t clamp_position(int s, std::int32_t raw) const {
     return std::clamp(raw, min_pos_[static_cast<std::size_t>(s)], max_pos_[static_cast<std::size_t>(s)]);

@@ -27,6 +27,7 @@ enum class StopCause : int {
   kWrongModel = 12,      ///< a servo reported another model number than 1040 (XH430-V350-R); torque never enabled
   kHomingFailed = 13,    ///< the homing move did not bring the joints to the start shape within its tolerance and time
   kPoseSource = 14,      ///< the head pose source could not start (socket) or gave no pose before its start timeout
+  kWatchdogExpired = 15, ///< a servo's Bus Watchdog expired mid-run: it stopped and ignores its goals
   kSigint = 130,         ///< SIGINT (128 + 2, the shell's convention)
   kSigterm = 143,        ///< SIGTERM (128 + 15)
 };
@@ -52,6 +53,7 @@ constexpr const char* stop_cause_name(StopCause c) {
     case StopCause::kWrongModel: return "wrong_model";
     case StopCause::kHomingFailed: return "homing_failed";
     case StopCause::kPoseSource: return "pose_source";
+    case StopCause::kWatchdogExpired: return "watchdog_expired";
     case StopCause::kSigint: return "sigint";
     case StopCause::kSigterm: return "sigterm";
   }
