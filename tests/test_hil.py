@@ -44,7 +44,7 @@ def test_run_hil_lockstep_finishes_section_v_start(lockstep_run):
     ctl = read_log(out / "controller" / "log.csv")
     assert len(ctl) == s["steps_planned"]
     # The binary's run is Section V's: it tracks, on the physics' poses, to within what the MuJoCo campaign allows.
-    assert s["max_true_position_error_after_settle"] < 0.03
+    assert s["max_true_position_error_after_settle"] < 0.02  # the MuJoCo campaigns' criterion
     assert s["steps_stopped"] == 0
 
 

@@ -207,6 +207,9 @@ void bind_records(py::module_& m) {
       .def_readonly("present_velocity", &dxl::ServoState::present_velocity, "Present Velocity (128), 0.229 rev/min.")
       .def_readonly("goal_velocity", &dxl::ServoState::goal_velocity, "Goal Velocity (104), 0.229 rev/min.")
       .def_readonly("goal_position", &dxl::ServoState::goal_position, "Goal Position (116), pulses.")
+      .def_readonly("profile_velocity", &dxl::ServoState::profile_velocity,
+                    "Profile Velocity (112), 0.229 rev/min (0: the Velocity Limit).")
+      .def_readonly("velocity_limit", &dxl::ServoState::velocity_limit, "Velocity Limit (44), 0.229 rev/min.")
       .def_readonly("model_number", &dxl::ServoState::model_number,
                     "The model number it reports (1040 unless Emulator(models=...)).")
       .def_readonly("torque_enables", &dxl::ServoState::torque_enables,

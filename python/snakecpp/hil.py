@@ -124,7 +124,6 @@ class _Plant:
         self.robot = MujocoRobot(robot_params(cfg), **sensing_options(cfg))
         self.robot.reset(np.asarray(cfg.initial_head, dtype=float), np.asarray(cfg.initial_phi, dtype=float),
                          settle=cfg.engine.settle)
-        self.robot.pitch_rate = cfg.engine.pitch_rate
         self.robot.set_pitch_goal(np.zeros(n - 1))  # the servos command the pitch joints from now on
         self.emu = _core.dynamixel.Emulator(ids=self.ids, baud=HIL_BAUD, virtual_time=not real_time, return_delay=0)
         self.emu.gate_on_sync_write(not real_time)  # lock-step: nothing after a cycle's write before the step
@@ -148,6 +147,11 @@ class _Plant:
         states = {st.id: st for st in self.emu.states()}
         u = np.array([self.map.direction(s) * states[self.ids[s]].velocity_rad_s for s in self.yaw_slots])
         pitch = np.array([self.map.angle(s, states[self.ids[s]].goal_position) for s in self.pitch_slots])
+        # The pitch servos' position profile: their set-point moves to the goal at Profile Velocity (0: at the
+        # Velocity Limit), as [bus] pitch_speed sets it at start.
+        first = states[self.ids[self.pitch_slots[0]]]
+        profile = first.profile_velocity if first.profile_velocity > 0 else first.velocity_limit
+        self.robot.pitch_rate = _core.dynamixel.velocity_to_rad_s(profile) if profile > 0 else 0.0
         self.robot.set_yaw_velocity(u)
         self.robot.set_pitch_goal(pitch)
 

@@ -555,6 +555,11 @@ class ServoState:
         Present Velocity (128), 0.229 rev/min.
         """
     @property
+    def profile_velocity(self) -> int:
+        """
+        Profile Velocity (112), 0.229 rev/min (0: the Velocity Limit).
+        """
+    @property
     def torque(self) -> bool:
         """
         Torque Enable (64).
@@ -563,6 +568,11 @@ class ServoState:
     def torque_enables(self) -> int:
         """
         How often its torque went from 0 to 1 since the start.
+        """
+    @property
+    def velocity_limit(self) -> int:
+        """
+        Velocity Limit (44), 0.229 rev/min.
         """
     @property
     def velocity_rad_s(self) -> float:

@@ -116,6 +116,8 @@ struct ServoState {
   std::int32_t present_velocity = 0;  ///< Present Velocity (128), 0.229 rev/min
   std::int32_t goal_velocity = 0;     ///< Goal Velocity (104)
   std::int32_t goal_position = 0;     ///< Goal Position (116)
+  std::int32_t profile_velocity = 0;  ///< Profile Velocity (112), 0.229 rev/min (0: the Velocity Limit)
+  std::int32_t velocity_limit = 0;    ///< Velocity Limit (44), 0.229 rev/min
   int model_number = 0;               ///< the model number it reports
   std::size_t torque_enables = 0;     ///< how often its torque was switched on (0 -> 1) since the start
 };
@@ -248,6 +250,8 @@ class Emulator {
     st.present_velocity = s.get(*xh430::item_at(xh430::kPresentVelocity));
     st.goal_velocity = s.get(*xh430::item_at(xh430::kGoalVelocity));
     st.goal_position = s.get(*xh430::item_at(xh430::kGoalPosition));
+    st.profile_velocity = s.get(*xh430::item_at(xh430::kProfileVelocity));
+    st.velocity_limit = s.get(*xh430::item_at(xh430::kVelocityLimit));
     st.model_number = s.model_number();
     st.torque_enables = s.torque_enables();
     return st;
