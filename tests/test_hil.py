@@ -113,3 +113,19 @@ def test_hil_cli_refuses_a_negative_seed(tmp_path):
                         "--seed", "-2"], capture_output=True, text=True)
     assert r.returncode == 2
     assert "--seed" in r.stderr and "need >= 0" in r.stderr
+
+
+def test_campaign_with_engine_hil_records_the_binary_run(tmp_path):
+    """engine = "hil" in a campaign: each run is snakecpp hil, with the campaign's seed and perturbations."""
+    from snakecpp.campaign.runner import run
+
+    spec = tmp_path / "hil.toml"
+    spec.write_text(f'[campaign]\nconfigs = ["{TRACKING}"]\nengine = "hil"\nseeds = 1\nduration = 3.0\n\n'
+                    '[perturb]\nfriction_scale = [0.9, 1.1]\n\n[criteria]\ncompleted = {min = 1}\n')
+    assert run(spec, tmp_path / "out", workers=1, report=False) == 0
+    rec = json.loads((tmp_path / "out" / "runs.jsonl").read_text().splitlines()[0])
+    assert rec["status"] == "ok" and rec["engine"] == "hil", rec.get("error")
+    m = rec["metrics"]
+    assert m["engine"] == "hil" and m["completed"] == 1 and m["steps_done"] == 60
+    assert "friction_scale" in m["resolved_config"]  # the plant got the perturbation
+    assert rec["success"] is True

@@ -6,8 +6,8 @@ This process is the plant. It owns three things, and the binary sees only what a
 
 * emulated servos on a pseudo-terminal (``snakecpp.dynamixel.Emulator``), which the binary drives over Protocol 2.0
   with ``--port``. Their goal velocities (yaw) and goal positions (pitch) drive MuJoCo's actuators, through the servo
-  model (Velocity Limit, torque, Bus Watchdog); Present Position and Present Velocity read back MuJoCo's joint angles,
-  quantised to the servo's 4096 counts per turn;
+  model (Velocity Limit, torque, Bus Watchdog; the pitch set-points move at the servos' Profile Velocity); Present
+  Position and Present Velocity read back MuJoCo's joint angles, quantised to the servo's 4096 counts per turn;
 * a NatNet server (``snakecpp._core.natnet.StreamServer``) streaming the head (rigid body ``head``, id 1) and the
   second control point (``tail``, id 2) of the same MuJoCo robot, with the ``[mocap]`` rate, noise and latency of
   ``snakecpp simulate --engine mujoco``; the latency is in the frames' stamps, as Motive reports it;
@@ -58,6 +58,9 @@ HIL_BAUD = 4_000_000
 #: computer, whose replies a loaded machine delays by several ms ([bus] emulator_latency_allowance says why), and in
 #: lock-step a read also waits for the plant's step (10-15 ms, more when the machine is busy).
 HIL_LATENCY_ALLOWANCE = 0.2
+#: The binary's [bus] max_missed in lock-step: its largest value (see run_hil).
+LOCKSTEP_MAX_MISSED = 1000000
+
 
 def plant_columns(n: int) -> list[str]:
     """plant/log.csv: physics time, the Sync Write's index, the true poses of both control points, the age of the
@@ -244,7 +247,12 @@ def run_hil(config: str | Path, out: str | Path, *, seed: Optional[int] = None, 
             "source": '"natnet"', "server": '"127.0.0.1"', "local_interface": '"127.0.0.1"',
             "command_port": str(plant.server.command_port), "multicast": "false",
             "latency": "0.0"})  # the plant delays the stream; the binary measures it
-        ctl_tables.setdefault("bus", {})["latency_allowance"] = repr(HIL_LATENCY_ALLOWANCE)
+        bus = ctl_tables.setdefault("bus", {})
+        bus["latency_allowance"] = repr(HIL_LATENCY_ALLOWANCE)
+        if not real_time:
+            # In lock-step the plant, not the wall clock, paces the physics: a late cycle changes nothing the run
+            # measures, so missed deadlines are counted (controller.json) but do not stop it, unless --set asks.
+            bus.setdefault("max_missed", str(LOCKSTEP_MAX_MISSED))
         ctl_config = ctl_dir / "config.toml"
         ctl_config.write_text(controller_config(config, ctl_tables))
         cmd = [exe, "--config", str(ctl_config), "--port", plant.emu.port, "--baud", str(HIL_BAUD),
