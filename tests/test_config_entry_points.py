@@ -47,6 +47,8 @@ ENTRY_POINTS = {
     "snake-calibrate": lambda d, bad, take, joints: [
         installed_program("snake-calibrate"), "--config", str(bad), "--mocap", str(take), "--joints", str(joints),
         "--out", str(d / "c2.toml")],
+    "snake-bringup": lambda d, bad, take, joints: [
+        installed_program("snake-bringup"), "watch", "--config", str(bad), "--port", "/dev/null", "--count", "1"],
     "snake-controller": lambda d, bad, take, joints: [
         installed_program("snake-controller"), "--config", str(bad), "--out", str(d / "ctl"), "--emulate",
         "--no-realtime"],

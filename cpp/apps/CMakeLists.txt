@@ -25,3 +25,9 @@ install(TARGETS snake-controller DESTINATION ${SNAKECPP_APP_DESTINATION})
 add_executable(snake-natnet-serve snake_natnet_serve.cpp)
 target_link_libraries(snake-natnet-serve PRIVATE snakecpp snakecpp_config)
 install(TARGETS snake-natnet-serve DESTINATION ${SNAKECPP_APP_DESTINATION})
+
+# The bring-up tools (issue 15): scan every rate, set-id / set-baud without duplicate IDs, watch the joints with the
+# torque off (and write [bus] zero_offset), jog one joint.
+add_executable(snake-bringup snake_bringup.cpp)
+target_link_libraries(snake-bringup PRIVATE snakecpp snakecpp_config)
+install(TARGETS snake-bringup DESTINATION ${SNAKECPP_APP_DESTINATION})

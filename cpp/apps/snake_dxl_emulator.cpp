@@ -1,7 +1,7 @@
 // snake-dxl-emulator: a chain of emulated XH430-V350-R servos on a pseudo-terminal, for any Dynamixel tool.
 //
 //   snake-dxl-emulator --ids 1-17 [--baud 57600] [--return-delay N] [--no-pace] [--model ID=NUM]...
-//                      [--fault SPEC]... [--seed N]
+//                      [--servo-baud ID=BAUD]... [--fault SPEC]... [--seed N]
 //
 // The first line on stdout is the pty device path (flushed), e.g. /dev/pts/7; point the tool at it with the
 // same baud rate. Runs until SIGINT/SIGTERM or until stdin reaches end of file when --stdin-eof is given;
@@ -27,7 +27,8 @@ void on_signal(int) { g_stop = 1; }
 
 const char* kUsage =
     "usage: snake-dxl-emulator --ids LIST [--baud B] [--return-delay N] [--accel RAD_S2] [--no-pace]\n"
-    "                          [--position ID=RAD]... [--model ID=NUM]... [--fault SPEC]... [--seed N] [--stdin-eof]\n"
+    "                          [--position ID=RAD]... [--model ID=NUM]... [--servo-baud ID=BAUD]... [--fault SPEC]...\n"
+    "                          [--seed N] [--stdin-eof]\n"
     "  --ids LIST          servo IDs, e.g. 1-17 or 1,2,5 (required)\n"
     "  --baud B            bus rate: 9600 57600 115200 1000000 2000000 3000000 4000000 4500000 (default 57600)\n"
     "  --return-delay N    Return Delay Time of every servo in 2 us units, 0..254 (default 250, factory)\n"
@@ -35,6 +36,7 @@ const char* kUsage =
     "  --no-pace           send replies at once instead of after return delay + wire time\n"
     "  --position ID=RAD   initial output angle of a servo (0 = centre, 2048)\n"
     "  --model ID=NUM      servo ID reports model number NUM instead of 1040 (XH430-V350-R), 0..65535\n"
+    "  --servo-baud ID=BAUD servo ID starts at BAUD instead of --baud (an XH430 rate): it answers only at BAUD\n"
     "  --fault SPEC        drop=P crc=P garbage=P late=P[:SECONDS] rxcrc=P vanish=ID@SECONDS overload=ID@SECONDS\n"
     "  --seed N            random seed of the faults (default 1)\n"
     "  --stdin-eof         also exit when standard input is closed\n"
@@ -89,6 +91,8 @@ int main(int argc, char** argv) {
         positions.emplace_back(std::atoi(v.substr(0, eq).c_str()), rad);
       } else if (a == "--model") {
         opt.models.push_back(parse_model(value()));
+      } else if (a == "--servo-baud") {
+        opt.bauds.push_back(parse_servo_baud(value()));
       } else if (a == "--fault") {
         parse_fault(value(), opt.faults);
       } else if (a == "--seed") {

@@ -497,7 +497,7 @@ void bind_dynamixel(py::module_& parent) {
       "Emulated XH430-V350-R chain on a pseudo-terminal, served by a thread (see docs/dynamixel.md).")
       .def(py::init([](const std::vector<int>& ids, int baud, bool virtual_time, bool pace, int return_delay,
                        double max_acceleration, const std::vector<std::string>& faults, std::uint64_t seed,
-                       const std::map<int, int>& models) {
+                       const std::map<int, int>& models, const std::map<int, int>& bauds) {
              dxl::EmulatorOptions o;
              o.ids = ids;
              o.baud = baud;
@@ -507,12 +507,14 @@ void bind_dynamixel(py::module_& parent) {
              o.max_acceleration_rad_s2 = max_acceleration;
              o.faults = fault_config(faults, seed);
              o.models.assign(models.begin(), models.end());
+             o.bauds.assign(bauds.begin(), bauds.end());
              return std::make_shared<dxl::Emulator>(o); }),
            py::arg("ids"), py::arg("baud") = 57600, py::arg("virtual_time") = false, py::arg("pace") = true,
            py::arg("return_delay") = -1, py::arg("max_acceleration") = 0.0, py::arg("faults") = std::vector<std::string>{},
-           py::arg("seed") = 1, py::arg("models") = std::map<int, int>{},
+           py::arg("seed") = 1, py::arg("models") = std::map<int, int>{}, py::arg("bauds") = std::map<int, int>{},
            "faults: specs like 'drop=0.1', 'late=0.05:0.03', 'vanish=5@2.0', 'overload=3@1.5'; "
-           "models: {id: model number} for servos that report another model than 1040.")
+           "models: {id: model number} for servos that report another model than 1040; "
+           "bauds: {id: bit/s} for servos that start at another rate than baud (they answer only at theirs).")
       .def_property_readonly("port", &dxl::Emulator::port_path, "Device path of the pty.")
       .def_property_readonly("time", &dxl::Emulator::time)
       .def_property_readonly("virtual_time", &dxl::Emulator::virtual_time)

@@ -82,3 +82,8 @@ target_compile_definitions(test_spatial_control PRIVATE SNAKECPP_SOURCE_DIR="${P
 snakecpp_add_test(test_natnet test_natnet.cpp)
 # Fuzz driver of the NatNet readers (every version): written packets, mutated, and noise.
 snakecpp_add_fuzz(fuzz_natnet_parser)
+
+# The bring-up tools (snake-bringup): the zero_offset edit of a config, the offsets of a straight robot, the scan
+# lines; scan, set-id and set-baud against the emulator (servos at two rates) through a real pty.
+snakecpp_add_test(test_bringup test_bringup.cpp)
+target_link_libraries(test_bringup PRIVATE snakecpp_config)

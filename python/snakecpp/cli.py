@@ -8,6 +8,7 @@
     snakecpp tune SPEC.toml --trials N --out DIR
     snakecpp natnet-serve --from FILE [--rate HZ] ...   (snakecpp.natnet_serve: the NatNet stream emulator)
     snakecpp hil CONFIG.toml --out DIR [--seed N] [--duration S] [--real-time]   (snakecpp.hil)
+    snakecpp bringup scan|set-id|set-baud|watch|jog ...   (the snake-bringup program: a new robot's servo bus)
 """
 from __future__ import annotations
 
@@ -75,6 +76,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     campaign.add_parser(sub)
     natnet_serve.add_parser(sub)
+    sub.add_parser("bringup", add_help=False,
+                   help="bring up a new robot's servo bus: scan, set-id, set-baud, watch, jog (docs/cli.md)")
 
     s = sub.add_parser("hil", help="run snake-controller on a MuJoCo robot: servos on a pty, the pose over NatNet",
                        description="Hardware in the loop (docs/hil.md): the unchanged snake-controller binary drives "
@@ -92,12 +95,30 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _run_bringup(program_args: list[str]) -> int:
+    """Replaces this process with ``snake-bringup PROGRAM_ARGS`` (installed with the package): its exit code and
+    signals, and its terminal for the e-stop key of ``jog``, are the command's."""
+    import os
+
+    from .natnet_serve import program
+
+    try:
+        exe = program("snake-bringup")
+    except FileNotFoundError as e:
+        print(f"snakecpp bringup: error: {e}", file=sys.stderr)
+        return 2
+    os.execv(exe, [exe, *program_args])
+    return 0  # not reached
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["natnet-serve"]:  # every option is the program's; argparse would take --help for itself
         from . import natnet_serve
 
         return natnet_serve.run(argv[1:])
+    if argv[:1] == ["bringup"]:  # the same: every subcommand and option is snake-bringup's
+        return _run_bringup(argv[1:])
     args = build_parser().parse_args(argv)
     try:
         if args.command == "simulate":

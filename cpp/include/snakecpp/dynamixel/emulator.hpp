@@ -2,6 +2,8 @@
 /// \file dynamixel/emulator.hpp
 /// The emulated bus: a ServoChain of virtual XH430-V350-R servos behind a real pseudo-terminal, served by
 /// a thread, with fault injection and a choice of clock (real time, or virtual time driven by the caller).
+/// Servos may report other model numbers (`models`) and start at other rates (`bauds`), as on a robot being
+/// brought up.
 ///
 /// Tutorial (in-process, virtual time: a 120 s experiment runs as fast as the loop computes)
 /// --------------------------------------------------------------------------------------
@@ -100,6 +102,9 @@ struct EmulatorOptions {
   FaultConfig faults;                   ///< injected faults
   /// Servos that report another model number: (ID, model number) pairs (default: every servo reports 1040).
   std::vector<std::pair<int, int>> models;
+  /// Servos that start at another Baud Rate than `baud`: (ID, bit/s) pairs, each an XH430 rate (a servo taken from
+  /// another robot; it answers only a client at its own rate, see check_client_baud).
+  std::vector<std::pair<int, int>> bauds;
 };
 
 /// A snapshot of one servo, for tests and for the simulated head pose.
@@ -153,6 +158,17 @@ class Emulator {
         throw std::invalid_argument("model of servo " + std::to_string(m.first) + " = " + std::to_string(m.second) +
                                     " is out of range: need 0..65535");
       chain_.by_id(m.first).set_model_number(static_cast<std::uint16_t>(m.second));
+    }
+    for (const auto& b : options.bauds) {
+      if (chain_.index_of(b.first) < 0)
+        throw std::invalid_argument("baud of servo " + std::to_string(b.first) + ": no emulated servo has this ID");
+      const int bi = xh430::baud_index(b.second);
+      if (bi < 0)
+        throw std::invalid_argument("baud of servo " + std::to_string(b.first) + " = " + std::to_string(b.second) +
+                                    " is not an XH430 rate: need one of 9600, 57600, 115200, 1000000, 2000000, "
+                                    "3000000, 4000000, 4500000");
+      const auto index = static_cast<std::uint8_t>(bi);
+      chain_.by_id(b.first).write(xh430::kBaudRate, &index, 1);  // torque is off: the EEPROM item is writable
     }
     for (std::size_t i = 0; i < chain_.size(); ++i) {
       chain_.at(i).set_max_acceleration(options.max_acceleration_rad_s2);
@@ -421,7 +437,9 @@ class Emulator {
           sync_write_cv_.notify_all();
         }
       }
-      const double t0 = detail::monotonic_s() + (options_.pace ? packet_.wire_size * 10.0 / options_.baud : 0.0);
+      // The instruction came at the client's rate (servos at other rates did not answer it).
+      const int rate = client_baud > 0 ? client_baud : options_.baud;
+      const double t0 = detail::monotonic_s() + (options_.pace ? packet_.wire_size * 10.0 / rate : 0.0);
       for (Reply& r : replies_) schedule_locked(r, t0);
     }
     send_due_locked();
@@ -597,6 +615,25 @@ inline std::pair<int, int> parse_model(const std::string& v) {
     const int id = std::stoi(a, &u1), model = std::stoi(b, &u2);
     if (u1 != a.size() || u2 != b.size() || id < 0 || id > kMaxId || model < 0 || model > 65535) throw bad();
     return {id, model};
+  } catch (const std::logic_error&) {
+    throw bad();
+  }
+}
+
+/// Parses a "--servo-baud ID=BAUD" value into (ID, bit/s). \throws std::invalid_argument naming the value.
+inline std::pair<int, int> parse_servo_baud(const std::string& v) {
+  const std::size_t eq = v.find('=');
+  auto bad = [&]() {
+    return std::invalid_argument("--servo-baud " + v + ": need ID=BAUD with ID 0..252 and BAUD one of 9600, 57600, "
+                                 "115200, 1000000, 2000000, 3000000, 4000000, 4500000");
+  };
+  if (eq == std::string::npos) throw bad();
+  try {
+    std::size_t u1 = 0, u2 = 0;
+    const std::string a = v.substr(0, eq), b = v.substr(eq + 1);
+    const int id = std::stoi(a, &u1), baud = std::stoi(b, &u2);
+    if (u1 != a.size() || u2 != b.size() || id < 0 || id > kMaxId || xh430::baud_index(baud) < 0) throw bad();
+    return {id, baud};
   } catch (const std::logic_error&) {
     throw bad();
   }

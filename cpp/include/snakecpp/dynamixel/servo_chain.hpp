@@ -237,13 +237,16 @@ class ServoChain {
     const int rate = xh430::kBaudRates[static_cast<std::size_t>(servos_[i].baud_index())];
     return std::abs(rate - client_baud_) <= rate / 50;  // 2 %: what a UART tolerates
   }
-  /// The listening servo addressed by a unicast `id`, fed; nullptr if none.
+  /// The listening servo addressed by a unicast `id`, fed; nullptr if none. Searched among the listening servos:
+  /// after a write of ID, two servos may share an ID at two rates, and only the one at the client's rate hears.
   VirtualServo* unicast(std::uint8_t id, double now) {
     if (id == kBroadcastId) return nullptr;
-    const int i = index_of(id);
-    if (i < 0 || !listens(static_cast<std::size_t>(i))) return nullptr;
-    servos_[static_cast<std::size_t>(i)].feed_watchdog(now);
-    return &servos_[static_cast<std::size_t>(i)];
+    for (std::size_t i = 0; i < servos_.size(); ++i)
+      if (servos_[i].id() == id && listens(i)) {
+        servos_[i].feed_watchdog(now);
+        return &servos_[i];
+      }
+    return nullptr;
   }
   /// Calls f on the servo `id`, or on every listening servo for the broadcast ID.
   template <typename F>
@@ -263,8 +266,8 @@ class ServoChain {
     for (std::size_t i = 0; i < servos_.size(); ++i)
       if (listens(i)) servos_[i].feed_watchdog(now);
   }
-  /// Wire time of `bytes` at the bus rate.
-  double wire(std::size_t bytes) const { return static_cast<double>(bytes) * 10.0 / baud_; }
+  /// Wire time of `bytes` at the client's rate (the servos that answer run at it), else at the bus rate.
+  double wire(std::size_t bytes) const { return static_cast<double>(bytes) * 10.0 / (client_baud_ > 0 ? client_baud_ : baud_); }
   /// Appends a status packet of `s` after its return delay, advancing the running delay `t`.
   void status(std::vector<Reply>& out, const VirtualServo& s, ErrorCode e, const std::uint8_t* d, std::size_t n, double& t) {
     Reply r;
