@@ -25,8 +25,15 @@ standalone `snake-dxl-emulator` on a pseudo-terminal at 4 Mbps, and reports miss
 --old-timing turns off the firmware measures of this round ([bus] spin = 0, lock_memory = false,
 log_thread = false) to compare in the same session.
 
+With --selection it measures the cycle against the mode selection ([control] selection, docs/firmware.md): 200 Hz
+for --seconds on the pty with --load busy processes beside it, the config's predictive selection (examples/
+tracking.toml: a 2 s horizon, 400 predicted steps per candidate at 200 Hz) run "thread" and/or "in_cycle"; it
+reports the p99.9 and the max of the cycle's compute against the bus time, the selection's longest job in wall
+and thread-CPU time, and the missed cycles.
+
 Usage: python bench/bench_loop.py [--config examples/tracking_paper.toml] [--out results.json] [--fifo P]
        python bench/bench_loop.py --pty [--seconds 3] [--fifo P] [--old-timing] [--repeat N]
+       python bench/bench_loop.py --selection [--seconds 600] [--load 2] [--timing thread|in_cycle|both] [--fifo P]
 """
 from __future__ import annotations
 
@@ -124,6 +131,42 @@ def with_bus_keys(config: str, tmp: str, keys: str, control: dict[str, str] | No
     return str(path)
 
 
+def busy_load(n: int) -> list[subprocess.Popen]:
+    """`n` processes that each keep a core busy (the machine at load n)."""
+    return [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n)]
+
+
+def start_emulator(exe: Path, fifo: list[str]) -> tuple[subprocess.Popen, str]:
+    """snake-dxl-emulator with the paper's 17 servos at 4 Mbps, placed at Section V's initial shape; its pty path."""
+    a = math.pi / 6
+    phi = [a, -a, -a, 0, 0, a, a, 0, 0]
+    pos = [x for i, p in enumerate(phi) for x in ("--position", f"{2 * i + 1}={p}")]
+    emu = subprocess.Popen([*fifo, str(exe / "snake-dxl-emulator"), "--ids", "1-17", "--baud", "4000000",
+                            "--return-delay", "0", *pos], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return emu, emu.stdout.readline().strip()
+
+
+def controller_on_pty(exe: Path, fifo: list[str], cfg: str, tmp: str, timeout: float,
+                      load: int = 0) -> tuple[dict | None, float]:
+    """One snake-controller run on the standalone emulator's pty (with `load` busy processes beside it): its
+    controller.json (None after printing its stderr, if it failed) and the 1-minute load average at its end."""
+    emu, path = start_emulator(exe, fifo)
+    busy = busy_load(load)
+    try:
+        r = subprocess.run([str(exe / "snake-controller"), "--config", cfg, "--port", path, "--baud", "4000000",
+                            "--quiet", "--out", tmp + "/o"], capture_output=True, text=True, timeout=timeout)
+        load_avg = os.getloadavg()[0]
+    finally:
+        for p in busy:
+            p.kill()
+        emu.send_signal(signal.SIGINT)
+        emu.wait(timeout=10)
+    if r.returncode != 0:
+        print(r.stderr, file=sys.stderr)
+        return None, load_avg
+    return json.loads((Path(tmp) / "o" / "controller.json").read_text()), load_avg
+
+
 def pty_run(args) -> int:
     """200 Hz against snake-dxl-emulator on a pty: missed deadlines and lateness, per run."""
     exe = Path(sys.executable).parent
@@ -142,23 +185,10 @@ def pty_run(args) -> int:
             text = text.replace("dt = 0.05", "dt = 0.005").replace("t_sigma = 2.0", "t_sigma = 0.5")
             src.write_text(text)
             cfg = with_bus_keys(str(src), tmp, keys)
-            a = math.pi / 6
-            phi = [a, -a, -a, 0, 0, a, a, 0, 0]
-            pos = [x for i, p in enumerate(phi) for x in ("--position", f"{2 * i + 1}={p}")]
-            emu = subprocess.Popen([*fifo, str(exe / "snake-dxl-emulator"), "--ids", "1-17", "--baud", "4000000",
-                                    "--return-delay", "0", *pos], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-            path = emu.stdout.readline().strip()
             load = os.getloadavg()[0]
-            try:
-                r = subprocess.run([str(exe / "snake-controller"), "--config", cfg, "--port", path, "--baud", "4000000",
-                                    "--quiet", "--out", tmp + "/o"], capture_output=True, text=True, timeout=120)
-            finally:
-                emu.send_signal(signal.SIGINT)
-                emu.wait(timeout=10)
-            if r.returncode != 0:
-                print(r.stderr, file=sys.stderr)
+            res, _ = controller_on_pty(exe, fifo, cfg, tmp, timeout=120)
+            if res is None:
                 return 1
-            res = json.loads((Path(tmp) / "o" / "controller.json").read_text())
         row = {"run": rep + 1, "load_1min": load, "steps": res["steps_done"], "missed": res["missed_deadlines"],
                "missed_percent": 100 * res["missed_deadlines"] / res["steps_done"],
                "lateness_us": res["lateness_us"], "cycle_us": res["cycle_us"], "compute_us": res["compute_us"],
@@ -174,6 +204,51 @@ def pty_run(args) -> int:
     return 0
 
 
+def selection_run(args) -> int:
+    """The cycle against the selection: 200 Hz for --seconds on a pty with the machine at --load, per [control]
+    selection timing. Reports the cycle's compute (ControlLoop::step + lift shape: p99.9 and max), the selection's
+    longest job in wall and thread-CPU time, the missed cycles, and the compute's p99.9 against the bus time."""
+    exe = Path(sys.executable).parent
+    fifo = ["chrt", "-f", str(args.fifo)] if args.fifo else []
+    keys = "max_missed = 1000000\nwatchdog = 0.1\nlatency_allowance = 0.02\n"
+    if args.fifo:
+        keys += f"realtime_priority = {args.fifo}\n"
+    timings = ["thread", "in_cycle"] if args.timing == "both" else [args.timing]
+    rows = []
+    for timing in timings:
+        with tempfile.TemporaryDirectory() as tmp:
+            src = Path(tmp) / "src.toml"
+            text = Path(args.config).read_text()
+            text = text.replace('include = ["', f'include = ["{Path(args.config).resolve().parent}/')
+            # 200 Hz with the config's own selection: its horizon in seconds is 400 predicted steps at dt = 5 ms.
+            text = text.replace("dt = 0.05", "dt = 0.005")
+            text = text.replace("[control]\n", f"[control]\nduration = {args.seconds}\nselection = \"{timing}\"\n", 1)
+            src.write_text(text)
+            # In the cycle, a selection silences the bus for longer than the 0.1 s Bus Watchdog (the servos would
+            # stop, exit 15): that run gets 2.5 s (near the 2.54 s maximum), so that it goes on and its missed
+            # cycles can be counted.
+            wd = keys if timing == "thread" else keys.replace("watchdog = 0.1", "watchdog = 2.5")
+            cfg = with_bus_keys(str(src), tmp, wd)
+            res, load_avg = controller_on_pty(exe, fifo, cfg, tmp, timeout=args.seconds + 300, load=args.load)
+            if res is None:
+                return 1
+        bus_us = (res["bytes_written_per_cycle"] + res["bytes_read_per_cycle"]) * 10 / BAUD * 1e6
+        c, sel = res["compute_us"], res["selection"]
+        row = {"selection": timing, "seconds": args.seconds, "load_processes": args.load, "load_1min": load_avg,
+               "fifo": args.fifo, "steps": res["steps_done"], "missed": res["missed_deadlines"],
+               "compute_us": c, "bus_time_us": bus_us, "compute_p999_over_bus": c["p999"] / bus_us,
+               "selection_stats": sel, "lateness_us": res["lateness_us"]}
+        rows.append(row)
+        print(f"selection = {timing}: {row['steps']} cycles at load {load_avg:.1f}; compute p99.9 {c['p999']:.1f} us "
+              f"= {100 * c['p999'] / bus_us:.1f} % of the bus time ({bus_us:.0f} us; goal < 5 %), max {c['max']:.0f} us; "
+              f"missed {row['missed']}; selection jobs {sel['jobs']}, longest {1e3 * sel['max_wall']:.0f} ms wall, "
+              f"{1e3 * sel['max_cpu']:.0f} ms thread CPU, skipped {sel['skipped']}, late {sel['late']}")
+    if args.out:
+        Path(args.out).write_text(json.dumps({"machine": platform.platform(), "config": args.config, "runs": rows},
+                                             indent=2))
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--config", default=str(ROOT / "examples" / "tracking_paper.toml"))
@@ -183,7 +258,16 @@ def main(argv=None) -> int:
     ap.add_argument("--seconds", type=float, default=3.0, help="--pty: run length")
     ap.add_argument("--repeat", type=int, default=1, help="--pty: runs")
     ap.add_argument("--old-timing", action="store_true", help="without spin, mlockall and the log thread")
+    ap.add_argument("--selection", action="store_true",
+                    help="measure the cycle against the mode selection: 200 Hz on a pty at --load, per --timing")
+    ap.add_argument("--timing", choices=["thread", "in_cycle", "both"], default="both",
+                    help="--selection: [control] selection")
+    ap.add_argument("--load", type=int, default=2, help="--selection: busy processes beside the loop")
     args = ap.parse_args(argv)
+    if args.selection:
+        if args.config == str(ROOT / "examples" / "tracking_paper.toml"):
+            args.config = str(ROOT / "examples" / "tracking.toml")  # the default: the predictive selection
+        return selection_run(args)
     if args.pty:
         return pty_run(args)
     exe = Path(sys.executable).parent / "snake-controller"

@@ -144,7 +144,8 @@ def test_missing_device_refuses_to_start(tmp_path):
 # ---- the emulated run against the kinematic simulator ----------------------------------------------------------
 
 def test_emulated_paper_run_tracks_like_simulate(tmp_path):
-    """The paper's whole 120 s experiment on the emulated bus in virtual time, against `snakecpp simulate`."""
+    """The paper's whole 120 s experiment on the emulated bus in virtual time, against `snakecpp simulate` (the
+    paper's method: the selection in the cycle, as examples/tracking_paper.toml sets it)."""
     from snakecpp.logs import read_log
 
     cfg = EXAMPLES / "tracking_paper.toml"
@@ -157,6 +158,7 @@ def test_emulated_paper_run_tracks_like_simulate(tmp_path):
                    check=True, capture_output=True, timeout=300)
     res = check_safe_stop(fw_out)
     assert res["steps_done"] == res["steps_planned"] == 2400
+    assert res["selection"]["timing"] == "in_cycle" and res["selection"]["jobs"] == 0
     fw_h, _ = read_rows(fw_out / "log.csv")
     sim_h, _ = read_rows(sim_out / "log.csv")
     assert fw_h == sim_h, "log.csv columns differ from snakecpp simulate"
@@ -193,6 +195,40 @@ def test_emulated_paper_run_tracks_like_simulate(tmp_path):
     # hardware error ride with the angle) + one Sync Write (99 out) for 17 servos.
     assert res["bytes_written_per_cycle"] == pytest.approx(130, abs=2)
     assert res["bytes_read_per_cycle"] == pytest.approx(178, abs=2)
+
+
+def test_emulated_default_run_selects_in_its_thread_like_simulate(tmp_path):
+    """examples/tracking.toml (the predictive selection) on the emulated bus in virtual time with the binary's
+    default, the selection in a thread of its own: in virtual time the cycle waits for each result at its step, so
+    the run is `snakecpp simulate` with the same timing, up to the servo model."""
+    from snakecpp.logs import read_log
+
+    cfg = EXAMPLES / "tracking.toml"
+    fw_out, sim_out = tmp_path / "fw", tmp_path / "sim"
+    r = run_controller("--config", str(cfg), "--emulate", "--no-realtime", "--quiet", "--out", str(fw_out))
+    assert r.returncode == EXIT["finished"], r.stderr
+    subprocess.run([sys.executable, "-m", "snakecpp", "simulate", str(cfg), "--out", str(sim_out), "--quiet",
+                    "--set", 'control.selection="thread"'], check=True, capture_output=True, timeout=300)
+    res = check_safe_stop(fw_out)
+    assert res["steps_done"] == 2400
+    # One job per t_sigma (2400 / 40), none skipped, none late, each well inside its 2 s.
+    sel = res["selection"]
+    assert (sel["timing"], sel["jobs"], sel["skipped"], sel["late"]) == ("thread", 60, 0, 0), sel
+    assert 0 < sel["max_wall"] < 2.0 and 0 < sel["max_cpu"] <= sel["max_wall"] + 1e-3
+    fw, sim = read_log(fw_out), read_log(sim_out)
+    pos = [0, 1, 3, 4]
+    # The same modes for the first four selections (measured: they part at t = 8 s, where two candidates' J are
+    # within the servo model's rounding), and there the same tracking within the servo model (measured 1.9 mm,
+    # 0.008 rad, 0.048 rad in phi).
+    window = fw["t"] < 8.0
+    assert (fw["mode"][window] == sim["mode"][window]).all()
+    assert np.abs(fw.errors[window][:, pos] - sim.errors[window][:, pos]).max() < 0.005
+    assert np.abs(fw.phi[window] - sim.phi[window]).max() < 0.15
+    # The whole run: no stop, joints within pi/2, errors a few millimetres (measured 6.8 mm, max |phi| 0.94 rad).
+    settled = fw["t"] >= 5.0
+    assert not (fw["stopped"] > 0).any()
+    assert np.abs(fw.phi).max() < np.pi / 2
+    assert np.abs(fw.errors[settled][:, pos]).max() < 0.010
 
 
 # ---- real time on the standalone emulator's pty ----------------------------------------------------------------

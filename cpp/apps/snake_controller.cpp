@@ -124,8 +124,8 @@ std::string json_escape(const std::string& s) {
 }
 
 void write_timing(std::FILE* f, const char* name, const snakecpp::firmware::TimingSummary& t, bool comma = true) {
-  std::fprintf(f, "  \"%s_us\": {\"mean\": %.3f, \"p50\": %.3f, \"p99\": %.3f, \"max\": %.3f}%s\n", name,
-               1e6 * t.mean, 1e6 * t.p50, 1e6 * t.p99, 1e6 * t.max, comma ? "," : "");
+  std::fprintf(f, "  \"%s_us\": {\"mean\": %.3f, \"p50\": %.3f, \"p99\": %.3f, \"p999\": %.3f, \"max\": %.3f}%s\n",
+               name, 1e6 * t.mean, 1e6 * t.p50, 1e6 * t.p99, 1e6 * t.p999, 1e6 * t.max, comma ? "," : "");
 }
 
 void write_ids(std::FILE* f, const std::vector<int>& v) {
@@ -190,6 +190,14 @@ void write_result(const std::string& path, const snakecpp::firmware::LoopResult&
                "\"final_error\": %.6f, \"timeout\": %.3f},\n",
                r.homing.enabled ? "true" : "false", r.homing.done ? "true" : "false", r.homing.steps, r.homing.duration,
                r.homing.start_error, r.homing.final_error, r.homing.timeout);
+  const auto& sel = r.selection;
+  std::fprintf(f,
+               "  \"selection\": {\"timing\": \"%s\", \"jobs\": %ld, \"max_wall\": %.6f, \"mean_wall\": %.6f, "
+               "\"max_cpu\": %.6f, \"mean_cpu\": %.6f, \"skipped\": %ld, \"late\": %ld, \"max_late_steps\": %d},\n",
+               sel.in_thread ? "thread" : "in_cycle", sel.thread.jobs, sel.thread.max_wall,
+               sel.thread.jobs ? sel.thread.total_wall / static_cast<double>(sel.thread.jobs) : 0.0, sel.thread.max_cpu,
+               sel.thread.jobs ? sel.thread.total_cpu / static_cast<double>(sel.thread.jobs) : 0.0, sel.timing.skipped,
+               sel.timing.late, sel.timing.max_late_steps);
   std::fprintf(f, "  \"pose_source\": {\"name\": \"%s\"", json_escape(source_name).c_str());
   std::fprintf(f, "%s},\n", source_stats.c_str());
   std::fprintf(f, "  \"wall_time\": %.4f", r.wall_time);
@@ -304,6 +312,9 @@ int main(int argc, char** argv) {
     if (cfg.mocap.latency > 0)
       throw std::invalid_argument("[mocap] latency is a simulated engine's perturbation; snake-controller measures the "
                                   "real latency of its pose source");
+    // The mode selection runs in a thread of its own unless the config says otherwise: the predictive selection
+    // takes many bus periods, and a cycle must never wait for it (control/selection_thread.hpp).
+    if (!cfg.control.selection_given) cfg.control.selection = SelectionTiming::thread;
     bus_cfg = cfg.bus;
     check_bus_timing(bus_cfg, cfg.control.dt);  // the defaults too: this run has a bus
     mocap = cfg.mocap;

@@ -95,6 +95,8 @@ void bind_config(py::module_& m) {
       .def_readonly("dt", &Control::dt)
       .def_readonly("t_sigma", &Control::t_sigma)
       .def_readonly("reselect_on_stop", &Control::reselect_on_stop)
+      .def_property_readonly("selection", [](const Control& c) { return std::string(to_string(c.selection)); },
+                             "'in_cycle' or 'thread': where the mode selection runs (control/loop.hpp)")
       .def_readonly("horizon", &Control::horizon)
       .def_readonly("duration", &Control::duration)
       .def_readonly("gains", &Control::gains)

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <chrono>
+#include <thread>
 
 #include "snakecpp/control/experiment.hpp"
 #include "snakecpp/control/setup.hpp"
@@ -73,26 +75,35 @@ TYPED_TEST_SUITE(ControlLoopTest, Models);
 
 }  // namespace
 
-// After construction neither the loop's step (with its mode selection and the stop rule) nor the engine's step
-// touches the heap.
-TYPED_TEST(ControlLoopTest, StepAllocatesNothing) {
-  using Traits = typename TestFixture::Traits;
-  const auto cfg = Setting<TypeParam>::config("[control]\nreselect_on_stop = true\n");
-  typename TestFixture::Loop loop(Setting<TypeParam>::spec(cfg));
-  typename TestFixture::Engine engine(loop.model(), loop.initial_state(), kinematic_engine_options(cfg), cfg.control.dt);
+// Heap allocations over three selections' worth of loop and engine steps after a first one, with the config
+// overridden by `extra` (the counter sees every thread's).
+template <class Model>
+long allocations_over_three_selections(const std::string& extra) {
+  using Traits = ModelTraits<Model>;
+  const auto cfg = Setting<Model>::config(extra);
+  ControlLoop<Model> loop(Setting<Model>::spec(cfg));
+  KinematicEngine<Model> engine(loop.model(), loop.initial_state(), kinematic_engine_options(cfg), cfg.control.dt);
   typename Traits::Head head;
   typename Traits::Joints q(Traits::joint_count(loop.model()));
   engine.measure(head, q);
   engine.apply(loop.step(head, q).u, loop.record().grounded, cfg.control.dt);  // warm up
   const long before = allocations();
   double sink = 0;
-  for (int k = 1; k < 3 * loop.steps_per_mode(); ++k) {  // three selections
+  for (int k = 1; k < 3 * loop.steps_per_mode(); ++k) {
     engine.measure(head, q);
     const auto& r = loop.step(head, q);
     sink += engine.apply(r.u, r.grounded, cfg.control.dt) + r.V_m;
   }
-  EXPECT_EQ(allocations() - before, 0) << "heap allocations in the " << Traits::kName << " control step";
+  const long n = allocations() - before;
   EXPECT_TRUE(std::isfinite(sink));
+  return n;
+}
+
+// After construction neither the loop's step (with its mode selection and the stop rule) nor the engine's step
+// touches the heap.
+TYPED_TEST(ControlLoopTest, StepAllocatesNothing) {
+  EXPECT_EQ(allocations_over_three_selections<TypeParam>("[control]\nreselect_on_stop = true\n"), 0)
+      << "heap allocations in the " << TestFixture::Traits::kName << " control step";
 }
 
 TYPED_TEST(ControlLoopTest, CounterSeesAllocations) {
@@ -123,6 +134,60 @@ TYPED_TEST(ControlLoopTest, SelectsOnTheTSigmaGrid) {
     EXPECT_FALSE(r.stopped);
     engine.apply(r.u, r.grounded, cfg.control.dt);
   }
+}
+
+// [control] selection = "thread": the selection of step j runs on the state at step j, forecast to
+// j + steps_per_mode, and applies there (the first at once); between them the mode holds, and each applied mode is
+// the one the same workspace chooses from that job, computed here apart from the loop.
+TYPED_TEST(ControlLoopTest, ThreadSelectionAppliesEachSelectionOneTSigmaLater) {
+  using Traits = typename TestFixture::Traits;
+  const auto cfg = Setting<TypeParam>::config("[control]\nu_lim = 0.0\nreselect_on_stop = false\nselection = \"thread\"\n");
+  ASSERT_EQ(cfg.control.selection, SelectionTiming::thread);
+  typename TestFixture::Loop loop(Setting<TypeParam>::spec(cfg));
+  ASSERT_TRUE(loop.selects_in_thread());
+  const auto& spec = loop.spec();
+  SelectionWorkspace<TypeParam> reference(spec.model, spec.wheel, spec.gains, spec.prediction, spec.support,
+                                          loop.steps_per_mode(), cfg.control.dt, spec.modes.size());
+  typename TestFixture::Engine engine(loop.model(), loop.initial_state(), kinematic_engine_options(cfg), cfg.control.dt);
+  typename Traits::Head head;
+  typename Traits::Joints q(Traits::joint_count(loop.model()));
+  const int spm = loop.steps_per_mode();
+  int expected = -1, mode = -1, changes = 0;
+  for (int k = 0; k < 4 * spm + 1; ++k) {
+    engine.measure(head, q);
+    SelectionJob<typename Traits::State> job;
+    job.step = k;
+    job.t_ref = k * cfg.control.dt;
+    job.state = Traits::state(head, q);
+    job.current = k > 0 ? mode : -1;
+    if (k == 0) expected = reference.run(job, spec.modes, spec.target).mode;  // the first mode applies at once
+    const auto& r = loop.step(head, q);
+    EXPECT_EQ(r.selected, k % spm == 0) << "step " << k;
+    if (k % spm == 0) {
+      EXPECT_EQ(r.mode, expected) << "step " << k << ": not the selection of step " << (k == 0 ? 0 : k - spm);
+      job.current = r.mode;       // the mode the robot is in until this step's selection applies,
+      job.forecast_steps = spm;   // one t_sigma later, from the state forecast to then
+      expected = reference.run(job, spec.modes, spec.target).mode;
+    } else {
+      EXPECT_EQ(r.mode, mode) << "step " << k << ": the mode changed between two selections";
+    }
+    changes += k > 0 && r.mode != mode;
+    mode = r.mode;
+    EXPECT_FALSE(r.stopped);
+    engine.apply(r.u, r.grounded, cfg.control.dt);
+  }
+  EXPECT_EQ(loop.selection_timing().skipped, 0);
+  EXPECT_EQ(loop.selection_timing().late, 0);
+  ASSERT_NE(loop.selection_thread_stats(), nullptr);
+  EXPECT_EQ(loop.selection_thread_stats()->jobs, 5);  // the jobs of steps 0, spm, 2 spm, 3 spm and 4 spm
+  std::printf("%s: %d mode changes over %d selections\n", Traits::kName, changes, 4);
+}
+
+// Under selection = "thread" neither the step (which hands jobs over and applies results) nor the thread's
+// selections touch the heap after construction: the counter sees every thread's allocations.
+TYPED_TEST(ControlLoopTest, ThreadSelectionAllocatesNothing) {
+  EXPECT_EQ(allocations_over_three_selections<TypeParam>("[control]\nreselect_on_stop = true\nselection = \"thread\"\n"), 0)
+      << "heap allocations under selection = thread (" << TestFixture::Traits::kName << ")";
 }
 
 // reselect_on_stop means one thing for both models: a step that eq. (20) stops runs, in the same step, the best of
@@ -284,4 +349,42 @@ TYPED_TEST(ControlLoopTest, RunExperimentWritesEveryRowAndRefusesAForeignRecord)
   EXPECT_EQ(rows, 20);
   EXPECT_EQ(header.rfind("t,x_h,y_h,", 0), 0u) << header;
   EXPECT_NE(header.find(",x_k,"), std::string::npos) << "the second point is _k in both models: " << header;
+}
+
+// A loop that does not wait (real time) goes on in its mode while a slow selection runs, and applies the result at
+// the first step after it came: no step takes anywhere near a selection's time. The horizon of 20 s (400 predicted
+// steps per candidate, the 200 Hz case) makes each selection take hundreds of steps' worth of time.
+TEST(ControlLoopThread, RealTimeStepsNeverWaitForTheSelection) {
+  const auto cfg = Setting<PlanarModeld>::config("[control]\nhorizon = 20.0\nselection = \"thread\"\n");
+  ControlLoop<PlanarModeld> loop(planar_loop_spec(cfg));
+  loop.set_selection_waits(false);
+  KinematicEngine<PlanarModeld> engine(loop.model(), loop.initial_state(), kinematic_engine_options(cfg),
+                                       cfg.control.dt);
+  Vector3<double> head;
+  VectorN<double> q(cfg.robot.n);
+  engine.measure(head, q);
+  loop.select_first(head, q);  // as snake-controller does before its clock starts
+  const int spm = loop.steps_per_mode();
+  double slowest = 0;
+  int applied_at = -1;
+  for (int k = 0; k < 4 * spm && applied_at < 0; ++k) {
+    engine.measure(head, q);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto& r = loop.step(head, q);
+    slowest = std::max(slowest, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (k > 0 && r.selected) applied_at = k;
+    engine.apply(r.u, r.grounded, cfg.control.dt);
+    if (k >= 2 * spm) std::this_thread::sleep_for(std::chrono::milliseconds(20));  // let the late result come
+  }
+  const SelectionThreadStats* st = loop.selection_thread_stats();
+  ASSERT_NE(st, nullptr);
+  std::printf("selection: %ld jobs, longest %.1f ms wall, %.1f ms CPU; slowest step %.3f ms; step 0's selection "
+              "applied at step %d (due at %d); %ld late steps\n",
+              st->jobs, 1e3 * st->max_wall, 1e3 * st->max_cpu, 1e3 * slowest, applied_at, spm,
+              loop.selection_timing().late);
+  EXPECT_GT(st->max_wall, 0.05) << "the selection is too fast for this test to show anything";
+  EXPECT_LT(slowest, 0.1 * st->max_wall) << "a step waited for the selection";
+  EXPECT_GT(loop.selection_timing().late, 0);
+  EXPECT_GE(applied_at, spm) << "the selection of step 0 applied before it was due";
+  EXPECT_EQ(loop.selection_timing().max_late_steps, applied_at - spm);
 }

@@ -181,6 +181,11 @@ class ControlSection:
     def reselect_on_stop(self) -> bool:
         ...
     @property
+    def selection(self) -> str:
+        """
+        'in_cycle' or 'thread': where the mode selection runs (control/loop.hpp)
+        """
+    @property
     def spatial_gains(self) -> spatial.SpatialGains:
         """
         the 3D controller's constants (a [spatial] config)

@@ -82,31 +82,19 @@ class PredictiveModeSelector {
                                            static_cast<double>(wheels_)
                                      : 0.0;
     if (settings_.steps == 0) return controller_.mode_cost(state.head, q0, mode) - switching;
-    const auto& gains = controller_.gains();
-    const double c_phi = gains.c_phi;
-    const bool scale = gains.constraint == InputConstraint::scale;
-    ReferenceTime ref{lag};
-    pred_ = state;
+    const double c_phi = controller_.gains().c_phi;
     double integral = 0, worst_phi = 0, worst_e = 0;
     double stops = 0;  // stopped (or limited) steps count 1, a scaled step the fraction of the reference it lost
     double speed_excess = 0;  // sum over steps of max(0, max_k |u_k| - speed_free) [rad/s]
     int low_vm = 0;           // steps with V_m < vm_floor
-    typename Traits::W w_d, w_d_dot;
-    for (int j = 0; j < settings_.steps; ++j) {
-      const double rate = scale ? ref.rate(gains) : 1.0;
-      // t_ref at predicted step j is (t + lag + j dt) - lag_j: the time of step j minus its own lag.
-      target.at(scale ? ref.t_ref(t + lag + j * settings_.dt) : t + j * settings_.dt, w_d, w_d_dot);
-      if (scale) w_d_dot *= rate;
-      in_ = controller_.input(pred_.head, Traits::joints(pred_), mode, w_d, w_d_dot);
-      if (scale) ref.advance(rate * in_.scale, settings_.dt);
-      integral += in_.V_m * settings_.dt;
-      stops += in_.stopped || in_.status == InputStatus::limited ? 1.0 : 1.0 - std::min(1.0, in_.scale);
-      worst_e = std::max({worst_e, Traits::head_position_error(in_.error), Traits::point_position_error(in_.error)});
-      speed_excess += std::max(0.0, in_.u.cwiseAbs().maxCoeff() - settings_.speed_free);
-      low_vm += in_.V_m < settings_.vm_floor ? 1 : 0;
-      sim_.step(pred_, in_.u, mode, settings_.dt);
-      worst_phi = std::max(worst_phi, Traits::joints(pred_).cwiseAbs().maxCoeff());
-    }
+    hold(t, state, mode, target, lag, settings_.steps, pred_, [&](const typename Traits::Input& in, const State& after) {
+      integral += in.V_m * settings_.dt;
+      stops += in.stopped || in.status == InputStatus::limited ? 1.0 : 1.0 - std::min(1.0, in.scale);
+      worst_e = std::max({worst_e, Traits::head_position_error(in.error), Traits::point_position_error(in.error)});
+      speed_excess += std::max(0.0, in.u.cwiseAbs().maxCoeff() - settings_.speed_free);
+      low_vm += in.V_m < settings_.vm_floor ? 1 : 0;
+      worst_phi = std::max(worst_phi, Traits::joints(after).cwiseAbs().maxCoeff());
+    });
     double J = controller_.mode_cost(pred_.head, Traits::joints(pred_), mode) + integral;
     J -= settings_.joint_weight * std::max(0.0, worst_phi - c_phi);
     J -= settings_.stop_weight * stops / settings_.steps;
@@ -115,6 +103,21 @@ class PredictiveModeSelector {
     J -= settings_.speed_weight * speed_excess / settings_.steps;
     J -= settings_.vm_weight * static_cast<double>(low_vm) / settings_.steps;
     return J - switching;
+  }
+
+  /// The state the loop will measure `steps` periods on if it holds `mode` from `state` (the target at time t,
+  /// `lag` as in objective) and the kinematic model holds: what a selection that applies `steps` periods after its
+  /// state was measured should be computed from (control/selection_job.hpp). `t_ref` and `lag` are advanced to that
+  /// step as the loop would advance them. The result lives in the selector until its next call.
+  const State& forecast(double t, const State& state, const Grounded& mode, const Target& target, double& lag,
+                        int steps, double& t_ref) {
+    ahead_ = state;
+    const double dt = settings_.dt;
+    const double lag_end = hold(t, state, mode, target, lag, steps, ahead_, [](const auto&, const auto&) {});
+    const bool scale = controller_.gains().constraint == InputConstraint::scale;
+    t_ref = scale ? t + lag + steps * dt - lag_end : t + steps * dt;
+    lag = scale ? lag_end : 0.0;
+    return ahead_;
   }
 
   /// Whether eq. (20) binds for `mode` at `state` now (with the target at time t): the input is stopped, or, under
@@ -147,11 +150,36 @@ class PredictiveModeSelector {
   }
 
  private:
+  /// Holds `mode` for `steps` periods from `state` into `pred` under the controller, advancing the reference time
+  /// as the loop does (control/reference_time.hpp); `each(input, state after)` sees every predicted step. Returns
+  /// the lag at the end (0 under constraint = "stop").
+  template <typename Each>
+  double hold(double t, const State& state, const Grounded& mode, const Target& target, double lag, int steps,
+              State& pred, Each&& each) {
+    const auto& gains = controller_.gains();
+    const bool scale = gains.constraint == InputConstraint::scale;
+    ReferenceTime ref{lag};
+    pred = state;
+    typename Traits::W w_d, w_d_dot;
+    for (int j = 0; j < steps; ++j) {
+      const double rate = scale ? ref.rate(gains) : 1.0;
+      // t_ref at predicted step j is (t + lag + j dt) - lag_j: the time of step j minus its own lag.
+      target.at(scale ? ref.t_ref(t + lag + j * settings_.dt) : t + j * settings_.dt, w_d, w_d_dot);
+      if (scale) w_d_dot *= rate;
+      in_ = controller_.input(pred.head, Traits::joints(pred), mode, w_d, w_d_dot);
+      if (scale) ref.advance(rate * in_.scale, settings_.dt);
+      sim_.step(pred, in_.u, mode, settings_.dt);
+      each(in_, pred);
+    }
+    return scale ? ref.lag : 0.0;
+  }
+
   typename Traits::Controller controller_;
   typename Traits::Simulator sim_;
   PredictionSettings settings_;
   int wheels_;  ///< the robot's wheel count (the switch term's denominator)
   State pred_;
+  State ahead_;  ///< forecast()'s state
   typename Traits::Input in_;
 };
 

@@ -134,11 +134,21 @@ struct PredictionSettings {
 /// at n = 9 and 80 candidates is about a second of computation.
 inline constexpr int kMaxPredictionSteps = 10000;
 
+/// Where the mode selection runs (control/loop.hpp, control/selection_thread.hpp).
+enum class SelectionTiming {
+  in_cycle = 0,  ///< in the step at t_k, on the state at t_k, applied at once (the paper; `snakecpp simulate`)
+  thread,        ///< in a thread of its own, on the state at t_k, applied at t_k + t_sigma (`snake-controller`)
+};
+
+/// Name of a selection timing, as in the config ("in_cycle", "thread").
+inline const char* to_string(SelectionTiming s) { return s == SelectionTiming::thread ? "thread" : "in_cycle"; }
+
 /// Timing of the loop and its rule on a stop (control/loop.hpp).
 struct LoopSettings {
   double dt = 0.05;               ///< control period [s]
   double t_sigma = 2.0;           ///< mode switching period [s], >= dt
   bool reselect_on_stop = false;  ///< on a stop by eq. (20), select at once among the modes it does not stop (ours)
+  SelectionTiming selection = SelectionTiming::in_cycle;  ///< where the selection runs, and when it applies
 };
 
 /// [modes] min_support_margin and its options with the [robot] mass model (control/mode_filter.hpp).

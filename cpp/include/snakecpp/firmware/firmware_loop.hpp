@@ -18,7 +18,9 @@
 ///   2. read every joint (one Fast Sync Read, falling back to Sync Read; the driver retries transient faults
 ///      [bus] retries times; every fault goes to faults.csv);
 ///   3. the head pose source observes the joints; a pose older than [mocap] stale_timeout stops the loop;
-///   4. ControlLoop::step(head, phi) -> u and the mode; the pitch goals that lift the mode's wheels at the measured
+///   4. ControlLoop::step(head, phi) -> u and the mode (under [control] selection = "thread", snake-controller's
+///      default, the selection runs in a thread of its own and this step only applies its results: the cycle never
+///      waits for one in real time; control/loop.hpp); the pitch goals that lift the mode's wheels at the measured
 ///      yaw angles ([bus] lift_shape: "solved", planar/lift_shape.hpp; or "pattern", firmware/lift_pattern.hpp);
 ///   5. one Sync Write of the yaw goal velocities and the pitch goal positions (JointBus range-checks both);
 ///   6. one row of log.csv (the columns of `snakecpp simulate`): with [bus] log_thread (default) a copy into a
@@ -74,6 +76,7 @@ struct TimingSummary {
   double mean = 0;  ///< mean
   double p50 = 0;   ///< median
   double p99 = 0;   ///< 99th percentile
+  double p999 = 0;  ///< 99.9th percentile
   double max = 0;   ///< maximum
   /// Summary of the first `count` values of `v` (sorts a copy; called once at the end).
   static TimingSummary of(const std::vector<double>& v, std::size_t count) {
@@ -85,7 +88,12 @@ struct TimingSummary {
     for (double x : c) sum += x;
     s.mean = sum / static_cast<double>(count);
     s.p50 = c[count / 2];
-    s.p99 = c[std::min(count - 1, static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(count))) - 1)];
+    // The nearest-rank percentile: the smallest value with at least that fraction of the series at or below it.
+    auto rank = [&](double q) {
+      return c[std::min(count - 1, static_cast<std::size_t>(std::ceil(q * static_cast<double>(count))) - 1)];
+    };
+    s.p99 = rank(0.99);
+    s.p999 = rank(0.999);
     s.max = c.back();
     return s;
   }
@@ -114,6 +122,12 @@ struct LoopResult {
   bool fast_read = false;                   ///< Fast Sync Read still in use at the end
   std::size_t fallbacks = 0;                ///< fast reads that fell back to Sync Read
   SafeStopReport safe_stop;                 ///< what the safe stop achieved
+  /// Where the mode selection ran ([control] selection) and how it kept its time.
+  struct Selection {
+    bool in_thread = false;           ///< selection = "thread"
+    SelectionThreadStats thread;      ///< the thread's jobs and their wall and CPU times
+    SelectionTimingStats timing;      ///< skipped and late results
+  } selection;                        ///< the mode selection
   /// The homing move before the experiment ([bus] homing).
   struct Homing {
     bool enabled = false;     ///< [bus] homing
@@ -141,6 +155,12 @@ class FirmwareLoop {
   /// and during the sleep: a signal handler stores the signal number there.
   LoopResult run(const volatile std::sig_atomic_t* stop = nullptr) {
     Run r(cfg_, bus_cfg_, clock_.realtime(), out_dir_, source_.measures_latency());
+    // selection = "thread": a real-time cycle never waits for a selection, a virtual-time one waits for each at the
+    // step it is due (reproducible runs). The first mode is selected here, from the start shape that homing brings
+    // the robot to, before anything is written to the servos: a predictive selection takes longer than the Bus
+    // Watchdog allows the bus to be silent once the servos are armed.
+    r.loop.set_selection_waits(!clock_.realtime());
+    r.loop.select_first(r.loop.initial_state().head, r.loop.initial_state().phi);
     if (start_up(r, stop) && reach_start_shape(r, stop)) {
       begin_experiment(r);
       for (int k = 0; k < r.res.steps_planned; ++k)
@@ -259,7 +279,7 @@ class FirmwareLoop {
   /// or, without it, the robot must already stand within [bus] start_tolerance. False (r.res set) if it is not.
   bool reach_start_shape(Run& r, const volatile std::sig_atomic_t* stop) {
     const RobotState init = r.loop.initial_state();
-    if (bus_cfg_.homing) return home(init, stop, r.faults, r.res);
+    if (bus_cfg_.homing) return home(r.loop, init, stop, r.faults, r.res);
     for (int i = 0; i < cfg_.robot.n; ++i) {
       const double d = joints_.phi()(i) - init.phi(i);
       if (std::abs(d) > bus_cfg_.start_tolerance) {
@@ -517,6 +537,9 @@ class FirmwareLoop {
       r.res.bytes_read_per_cycle = static_cast<double>(br1 - r.bytes_read0) / static_cast<double>(done);
     }
     r.res.faults = r.faults.rows();
+    r.res.selection.in_thread = r.loop.selects_in_thread();
+    if (const SelectionThreadStats* st = r.loop.selection_thread_stats()) r.res.selection.thread = *st;
+    r.res.selection.timing = r.loop.selection_timing();
     finish(r.res, r.wall0);
   }
 
@@ -601,14 +624,21 @@ class FirmwareLoop {
 
   /// The homing move (firmware/homing.hpp) on the loop's clock and bus. Returns false with res.cause / message
   /// set when it failed (bus trouble, a hardware alert, a signal, or the time limit); the caller runs the safe stop.
-  bool home(const RobotState& init, const volatile std::sig_atomic_t* stop, FaultLog& faults, LoopResult& res) {
+  bool home(const ControlLoop<PlanarModeld>& loop, const RobotState& init, const volatile std::sig_atomic_t* stop,
+            FaultLog& faults, LoopResult& res) {
     const int n = cfg_.robot.n;
-    // The first mode is the one the experiment's first step selects from the start shape.
-    ControlLoop<PlanarModeld> probe(planar_loop_spec(cfg_));
+    // The first mode is the one the experiment's first step selects from the start shape: under selection =
+    // "thread" the loop has it already (select_first), else a probe's first step selects it (the same computation).
+    const Grounded* first = loop.first_mode();
+    std::unique_ptr<ControlLoop<PlanarModeld>> probe;
+    if (!first) {
+      probe = std::make_unique<ControlLoop<PlanarModeld>>(planar_loop_spec(cfg_));
+      first = &probe->step(init.head, init.phi).grounded;
+    }
     VectorN<double> pitch_target = VectorN<double>::Zero(n - 1);
     const PlanarModeld model(n, cfg_.robot.link_length);
     auto lift = std::make_unique<LiftShape>();
-    pitch_goals(model, *lift, probe.step(init.head, init.phi).grounded, init.phi, pitch_target);
+    pitch_goals(model, *lift, *first, init.phi, pitch_target);
     HomingMove move(init.phi, pitch_target, bus_cfg_, res.dt);
     move.begin(joints_.phi(), joints_.pitch());
     VectorN<double> u = VectorN<double>::Zero(n), pitch_goal = pitch_target;

@@ -63,6 +63,7 @@ struct Control : LoopSettings {
   double horizon = 0.0;                 ///< t_p - t_k of eq. (19) [s]; 0 = the paper's t_p = t_k
   PredictionSettings prediction;        ///< the predictive J's weights (steps, dt filled from horizon and dt)
   double duration = -1;                 ///< experiment length [s]; -1: the target's last time
+  bool selection_given = false;         ///< the config set `selection` (else each program's default applies)
 };
 
 /// [modes]: conditions (ii') and (iii), and the support-margin condition.
@@ -275,6 +276,13 @@ inline void read_control(const toml::table& doc, Config& c, Schema* schema, bool
                                  "a step stopped (or, with constraint = \"scale\", scaled) by eq. (20) selects again "
                                  "at once among the modes it does not bind for (ours; the paper waits for the next "
                                  "t_sigma)");
+  k.selection_given = r.has("selection");
+  k.selection = r.string("selection", to_string(k.selection), {"in_cycle", "thread"},
+                         "where the mode selection runs: in the step at t_k, applied at once (the default of "
+                         "`snakecpp simulate`), or in a thread of its own on the state at t_k, applied at t_k + "
+                         "t_sigma (the default of snake-controller)") == "thread"
+                    ? SelectionTiming::thread
+                    : SelectionTiming::in_cycle;
   k.horizon = r.number("horizon", k.horizon, Range::closed(0, 60),
                        "t_p - t_k of eq. (19) [s]; 0 = the paper's t_p = t_k");
   auto& p = k.prediction;
