@@ -233,6 +233,24 @@ def test_emulated_default_run_selects_in_its_thread_like_simulate(tmp_path):
 
 # ---- real time on the standalone emulator's pty ----------------------------------------------------------------
 
+def realtime_emulator() -> tuple[list[str], StandaloneEmulator]:
+    """The standalone emulator's 17 servos at 4 Mbps in phi(0), and the prefix that gives it and the loop a real-time
+    priority where this machine allows one. As on the robot (docs/firmware.md): on a shared, loaded machine the
+    emulated servos otherwise wait up to ~10 ms for a core (measured without it: 16 % missed, p99 10.7 ms)."""
+    fifo = ["chrt", "-f", "50"] if shutil.which("chrt") and subprocess.run(["chrt", "-f", "50", "true"]).returncode == 0 \
+        else []
+    return fifo, StandaloneEmulator("--ids", "1-17", "--baud", "4000000", "--return-delay", "0", *initial_positions(),
+                                    prefix=fifo)
+
+
+def run_on_pty(fifo: list[str], emu: StandaloneEmulator, cfg: Path, out: Path) -> dict:
+    """snake-controller in real time on `emu`'s pty until it ends; asserts it finished, returns controller.json."""
+    r = subprocess.run([*fifo, binary("snake-controller"), "--config", str(cfg), "--port", emu.path, "--baud",
+                        "4000000", "--quiet", "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == EXIT["finished"], r.stderr
+    return json.loads((out / "controller.json").read_text())
+
+
 def test_realtime_loop_holds_200_hz_on_the_pty(tmp_path):
     """200 Hz for 3 s against snake-dxl-emulator (real time, 4 Mbps, replies paced at the wire rate)."""
     cfg = paper_config(tmp_path, duration=3.0, extra="")
@@ -241,18 +259,9 @@ def test_realtime_loop_holds_200_hz_on_the_pty(tmp_path):
     # with a 1 ms latency timer would not have (docs/firmware.md, emulator_latency_allowance).
     text += "\n[bus]\nmax_missed = 40\nwatchdog = 0.1\nlatency_allowance = 0.02\n"
     cfg.write_text(text)
-    # As on the robot (docs/firmware.md): a real-time priority for the loop and for the emulated servos, which on a
-    # shared, loaded machine otherwise wait up to ~10 ms for a core (measured without it: 16 % missed, p99 10.7 ms).
-    fifo = ["chrt", "-f", "50"] if shutil.which("chrt") and subprocess.run(["chrt", "-f", "50", "true"]).returncode == 0 \
-        else []
-    emu = StandaloneEmulator("--ids", "1-17", "--baud", "4000000", "--return-delay", "0", *initial_positions(),
-                             prefix=fifo)
+    fifo, emu = realtime_emulator()
     try:
-        out = tmp_path / "rt"
-        r = subprocess.run([*fifo, binary("snake-controller"), "--config", str(cfg), "--port", emu.path, "--baud",
-                            "4000000", "--quiet", "--out", str(out)], capture_output=True, text=True, timeout=60)
-        assert r.returncode == EXIT["finished"], r.stderr
-        res = json.loads((out / "controller.json").read_text())
+        res = run_on_pty(fifo, emu, cfg, tmp_path / "rt")
         assert res["steps_done"] == 600 and res["realtime"]
         missed = res["missed_deadlines"] / res["steps_done"]
         print(f"\n200 Hz on the pty{' (SCHED_FIFO)' if fifo else ''}: missed {res['missed_deadlines']}/600, lateness p99 {res['lateness_us']['p99']:.0f} us, "
@@ -272,6 +281,31 @@ def test_realtime_loop_holds_200_hz_on_the_pty(tmp_path):
         bus.close()
     finally:
         emu.close()
+
+
+def test_realtime_cycle_does_not_wait_for_a_predictive_selection(tmp_path):
+    """examples/tracking.toml's predictive selection at 200 Hz (a 2 s horizon: 400 predicted steps per candidate,
+    many cycles' worth of computing) for 3 s against snake-dxl-emulator: with the selection in its thread (the
+    binary's default) the cycles keep their rate, and the selection's results still arrive."""
+    cfg = tmp_path / "cfg.toml"
+    cfg.write_text(f'include = ["{EXAMPLES / "tracking.toml"}"]\n[control]\ndt = 0.005\nt_sigma = 1.0\nduration = 3.0\n'
+                   "[bus]\nmax_missed = 40\nwatchdog = 0.1\nlatency_allowance = 0.02\n")
+    fifo, emu = realtime_emulator()
+    try:
+        res = run_on_pty(fifo, emu, cfg, tmp_path / "rt")
+    finally:
+        emu.close()
+    sel = res["selection"]
+    print(f"\n200 Hz with the predictive selection in its thread: missed {res['missed_deadlines']}/600, compute p99 "
+          f"{res['compute_us']['p99']:.0f} us, max {res['compute_us']['max']:.0f} us; selection {sel}")
+    assert res["steps_done"] == 600 and sel["timing"] == "thread"
+    # The jobs of t = 0, 1 and 2 s ran, each longer than 10 cycles (measured 0.2-0.6 s), none skipped.
+    assert sel["jobs"] == 3 and sel["skipped"] == 0
+    assert sel["max_wall"] > 10 * 0.005
+    # The cycles kept their rate (the same bound as the paper run at 200 Hz above) and their compute stayed far
+    # below a selection's time: no cycle waited for one.
+    assert res["missed_deadlines"] / res["steps_done"] < 0.05
+    assert res["compute_us"]["max"] * 1e-6 < 0.1 * sel["max_wall"]
 
 
 @pytest.mark.parametrize("sig, cause", [(signal.SIGINT, "sigint"), (signal.SIGTERM, "sigterm")])
