@@ -331,7 +331,7 @@ int jog(const Args& a, const config::Config& cfg) {
                     std::cout << buf << std::endl;
                   });
       if (why == bringup::JogStop::kBusFault) failure = j.fault();
-    } catch (const BringupError& e) {
+    } catch (...) {  // whatever ended the jog (a refusal, a port that failed), the stop is tried before it goes on
       const bool stopped = j.stop();
       if (!stopped) std::cerr << "snake-bringup: warning: the stop could not be confirmed\n";
       throw;
