@@ -153,42 +153,84 @@ void expect_safe(const LoopRun& r) {
 
 }  // namespace
 
+namespace {
+
+/// How a firmware run `r` of config `text` differs from the same config's ControlLoop in ideal kinematics.
+struct KinematicGap {
+  double worst_e = 0;    ///< largest |e_i| of the firmware run
+  double e_gap = 0;      ///< largest |e_i - e_i of the kinematic run|
+  double phi_gap = 0;    ///< largest |phi_i - phi_i of the kinematic run| [rad]
+  int mode_steps_differ = 0;  ///< steps whose modes differ
+};
+
+KinematicGap compare_with_kinematics(const LoopRun& r, const std::string& text) {
+  const config::Config cfg = config::parse(text);
+  ControlLoop<PlanarModeld> loop(planar_loop_spec(cfg));
+  KinematicEngine<PlanarModeld> engine(loop.model(), loop.initial_state(), kinematic_engine_options(cfg),
+                                       cfg.control.dt);
+  KinematicGap g;
+  const int e0 = column(r, "e_0"), phi0 = column(r, "phi_0"), mode = column(r, "mode");
+  EXPECT_GE(e0, 0);
+  EXPECT_GE(mode, 0);
+  Vector3<double> head;
+  VectorN<double> phi(cfg.robot.n);
+  for (int k = 0; k < cfg.steps() && k < static_cast<int>(r.rows.size()); ++k) {
+    engine.measure(head, phi);
+    const StepRecord& rec = loop.step(head, phi);
+    engine.apply(rec.u, rec.grounded, cfg.control.dt);
+    for (int i = 0; i < 6; ++i) {
+      g.worst_e = std::max(g.worst_e, std::abs(r.rows[k][e0 + i]));
+      g.e_gap = std::max(g.e_gap, std::abs(r.rows[k][e0 + i] - rec.error(i)));
+    }
+    for (int i = 0; i < 9; ++i) g.phi_gap = std::max(g.phi_gap, std::abs(r.rows[k][phi0 + i] - rec.phi(i)));
+    g.mode_steps_differ += static_cast<int>(r.rows[k][mode]) != rec.mode;
+  }
+  return g;
+}
+
+}  // namespace
+
 TEST(FirmwareLoop, TracksLikeTheKinematicExperiment) {
   const std::string text = paper_config(6.0);
   LoopRun r = run_loop("track", text);
   ASSERT_EQ(r.result.cause, StopCause::kFinished) << r.result.message;
   EXPECT_EQ(r.result.steps_done, 120);
   expect_safe(r);
-  // The same experiment in ideal kinematics.
-  const config::Config cfg = config::parse(text);
-  ControlLoop<PlanarModeld> loop(planar_loop_spec(cfg));
-  KinematicEngine<PlanarModeld> engine(loop.model(), loop.initial_state(), kinematic_engine_options(cfg),
-                                       cfg.control.dt);
-  double worst_e = 0, worst_phi = 0, worst_gap = 0;
-  const int e0 = column(r, "e_0"), phi0 = column(r, "phi_0");
-  ASSERT_GE(e0, 0);
-  Vector3<double> head;
-  VectorN<double> phi(cfg.robot.n);
-  for (int k = 0; k < cfg.steps(); ++k) {
-    engine.measure(head, phi);
-    const StepRecord& rec = loop.step(head, phi);
-    engine.apply(rec.u, rec.grounded, cfg.control.dt);
-    for (int i = 0; i < 6; ++i) {
-      worst_e = std::max(worst_e, std::abs(r.rows[k][e0 + i]));
-      worst_gap = std::max(worst_gap, std::abs(r.rows[k][e0 + i] - rec.error(i)));
-    }
-    for (int i = 0; i < 9; ++i) worst_phi = std::max(worst_phi, std::abs(r.rows[k][phi0 + i] - rec.phi(i)));
-  }
+  const KinematicGap g = compare_with_kinematics(r, text);
   // Servo model: velocity steps of 0.024 rad/s and position steps of 1.5 mrad. Measured: errors of a few mm /
   // mrad against exact tracking in ideal kinematics.
   std::printf("firmware vs kinematic over 6 s: max |e| = %.4g, max |e - e_sim| = %.4g, max |phi - phi_sim| = %.4g\n",
-              worst_e, worst_gap, worst_phi);
-  EXPECT_LT(worst_gap, 0.01);
-  EXPECT_LT(worst_phi, 0.05);
+              g.worst_e, g.e_gap, g.phi_gap);
+  EXPECT_LT(g.e_gap, 0.01);
+  EXPECT_LT(g.phi_gap, 0.05);
+  EXPECT_FALSE(r.result.selection.in_thread);
   // Bytes per cycle: Fast Sync Read request (14 + 17) + reply (8 + 17 x 10: Bus Watchdog, Hardware Error Status
   // and Present Position of each servo) + Sync Write (14 + 17 x 5).
   EXPECT_NEAR(r.result.bytes_written_per_cycle, 31 + 99, 2.0);
   EXPECT_NEAR(r.result.bytes_read_per_cycle, 8 + 17 * 10, 2.0);
+}
+
+// [control] selection = "thread" with the predictive selection, in virtual time: the loop waits for each result at
+// its step, so the firmware run makes the kinematic loop's choices under the same timing (the same modes at every
+// step of 6 s, three selections), within the servo model's share of the tracking.
+TEST(FirmwareLoop, ThreadSelectionTracksLikeTheKinematicExperimentWithTheSameTiming) {
+  const std::string text = paper_config(6.0, "selection = \"thread\"\nhorizon = 2.0\n");
+  LoopRun r = run_loop("track_thread", text);
+  ASSERT_EQ(r.result.cause, StopCause::kFinished) << r.result.message;
+  EXPECT_EQ(r.result.steps_done, 120);
+  expect_safe(r);
+  const KinematicGap g = compare_with_kinematics(r, text);
+  std::printf("firmware vs kinematic, selection in its thread, over 6 s: max |e - e_sim| = %.4g, max |phi - phi_sim| = "
+              "%.4g, %d steps in other modes; %ld jobs, longest %.1f ms\n",
+              g.e_gap, g.phi_gap, g.mode_steps_differ, r.result.selection.thread.jobs,
+              1e3 * r.result.selection.thread.max_wall);
+  EXPECT_EQ(g.mode_steps_differ, 0);
+  EXPECT_LT(g.e_gap, 0.01);
+  EXPECT_LT(g.phi_gap, 0.05);
+  EXPECT_TRUE(r.result.selection.in_thread);
+  EXPECT_EQ(r.result.selection.thread.jobs, 3);  // the jobs of t = 0, 2 and 4 s
+  EXPECT_EQ(r.result.selection.timing.late, 0);
+  EXPECT_EQ(r.result.selection.timing.skipped, 0);
 }
 
 TEST(FirmwareLoop, RefusesToStartWithoutEveryServo) {
