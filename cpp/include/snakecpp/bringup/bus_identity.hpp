@@ -42,22 +42,6 @@ struct IdentityChange {
   int firmware = 0;                ///< its firmware
 };
 
-/// Pings `id` at the port's rate; returns what it reports if it answers with an accepted model.
-/// \throws BringupError (refused) naming `arg` when nobody answers or the model is not accepted.
-inline dynamixel::PingInfo require_servo(dynamixel::Bus& bus, int id, const std::string& arg) {
-  dynamixel::PingInfo info;
-  const dynamixel::BusStatus st = bus.ping(static_cast<std::uint8_t>(id), &info);
-  if (!st.ok())
-    throw BringupError(BringupExit::kRefused, arg + " " + std::to_string(id) + ": no servo answers at " +
-                                                  std::to_string(bus.port().baud()) + " bit/s (" + st.message() +
-                                                  "); `snake-bringup scan` lists the servos at every rate");
-  if (!dynamixel::find_servo_model(info.model_number))
-    throw BringupError(BringupExit::kRefused,
-                       arg + " " + std::to_string(id) + ": servo reports " + model_description(info.model_number) +
-                           "; accepted: " + dynamixel::accepted_models() + "; nothing was written");
-  return info;
-}
-
 namespace detail {
 
 /// Whether `id` answers a Ping at the port's rate (one attempt with the bus's retries).
@@ -93,7 +77,7 @@ inline IdentityChange set_servo_id(dynamixel::Bus& bus, int old_id, int new_id) 
       throw BringupError(BringupExit::kUsage, std::string(arg) + " " + std::to_string(v) + " is out of range: need 0..252");
   if (old_id == new_id)
     throw BringupError(BringupExit::kUsage, "--new-id " + std::to_string(new_id) + " is the servo's ID already");
-  const dynamixel::PingInfo old_info = require_servo(bus, old_id, "--id");
+  const dynamixel::PingInfo old_info = require_servo(bus, old_id, "--id " + std::to_string(old_id));
   dynamixel::PingInfo other;
   if (detail::answers(bus, new_id, &other))
     throw BringupError(BringupExit::kRefused,
@@ -130,7 +114,7 @@ inline IdentityChange set_servo_baud(dynamixel::Bus& bus, int id, int new_baud) 
     throw BringupError(BringupExit::kUsage, "--new-baud " + std::to_string(new_baud) + " is the rate of --baud already");
   if (id < 0 || id > dynamixel::kMaxId)
     throw BringupError(BringupExit::kUsage, "--id " + std::to_string(id) + " is out of range: need 0..252");
-  const dynamixel::PingInfo info = require_servo(bus, id, "--id");
+  const dynamixel::PingInfo info = require_servo(bus, id, "--id " + std::to_string(id));
   bus.port().set_baud(new_baud);
   dynamixel::PingInfo other;
   const bool taken = detail::answers(bus, id, &other);

@@ -104,15 +104,7 @@ class JointJog {
   /// Pings the servo (it must answer with an accepted model) and lowers the speed limit to the model's no-load speed.
   /// \throws BringupError (kRefused) naming the joint.
   const dynamixel::ServoModel& identify() {
-    dynamixel::PingInfo info;
-    const dynamixel::BusStatus st = bus_.ping(id_, &info);
-    if (!st.ok())
-      throw BringupError(BringupExit::kRefused, map_.describe(slot_) + ": no answer to Ping at " +
-                                                    std::to_string(bus_.port().baud()) + " bit/s (" + st.message() + ")");
-    model_ = dynamixel::find_servo_model(info.model_number);
-    if (!model_)
-      throw BringupError(BringupExit::kRefused, map_.describe(slot_) + ": " + model_description(info.model_number) +
-                                                    "; accepted: " + dynamixel::accepted_models());
+    model_ = dynamixel::find_servo_model(require_servo(bus_, id_, map_.describe(slot_)).model_number);
     if (model_->no_load_speed < limits_.speed) {
       limits_.speed = model_->no_load_speed;
       limits_.speed_from = std::string("the ") + model_->name + "'s no-load speed at " +

@@ -73,18 +73,7 @@ class JointWatch {
   /// then writes Torque Enable = 0 to each. \throws BringupError naming the joint: kRefused for a missing servo or
   /// an unknown model, kBusFault for a torque-off write that failed.
   void start() {
-    for (int s = 0; s < map_.joints(); ++s) {
-      dynamixel::PingInfo info;
-      const dynamixel::BusStatus st = bus_.ping(map_.id(s), &info);
-      if (!st.ok())
-        throw BringupError(BringupExit::kRefused, map_.describe(s) + ": no answer to Ping at " +
-                                                      std::to_string(bus_.port().baud()) + " bit/s (" + st.message() +
-                                                      "); check [bus] ids and baud with `snake-bringup scan`");
-      if (!dynamixel::find_servo_model(info.model_number))
-        throw BringupError(BringupExit::kRefused, map_.describe(s) + ": " + model_description(info.model_number) +
-                                                      "; accepted: " + dynamixel::accepted_models() +
-                                                      "; nothing was written");
-    }
+    for (int s = 0; s < map_.joints(); ++s) require_servo(bus_, map_.id(s), map_.describe(s));
     for (int s = 0; s < map_.joints(); ++s) {
       const dynamixel::BusStatus st = bus_.write(map_.id(s), "Torque Enable", 0);
       if (!st.ok())

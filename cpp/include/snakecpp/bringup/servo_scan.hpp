@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "snakecpp/bringup/bringup_error.hpp"
 #include "snakecpp/dynamixel/bus.hpp"
 #include "snakecpp/dynamixel/control_table.hpp"
 #include "snakecpp/dynamixel/servo_models.hpp"
@@ -59,6 +60,24 @@ inline double broadcast_window_s(int baud, double latency_allowance_s) {
 inline std::string model_description(std::uint16_t number) {
   if (const dynamixel::ServoModel* m = dynamixel::find_servo_model(number)) return m->name;
   return "unknown model " + std::to_string(number) + " (not accepted by snake-controller)";
+}
+
+/// Pings `id` at the port's rate and returns what it reports, if it answers with a model servo_models.hpp accepts:
+/// the check every bring-up command makes before it writes to a servo. `who` names the servo in the messages
+/// ("--id 3", "joint 3 (yaw phi_1, servo 3)").
+/// \throws BringupError (refused) when nobody answers or the model is not accepted.
+inline dynamixel::PingInfo require_servo(dynamixel::Bus& bus, int id, const std::string& who) {
+  dynamixel::PingInfo info;
+  const dynamixel::BusStatus st = bus.ping(static_cast<std::uint8_t>(id), &info);
+  if (!st.ok())
+    throw BringupError(BringupExit::kRefused, who + ": no servo answers at " + std::to_string(bus.port().baud()) +
+                                                  " bit/s (" + st.message() +
+                                                  "); `snake-bringup scan` lists the servos at every rate");
+  if (!dynamixel::find_servo_model(info.model_number))
+    throw BringupError(BringupExit::kRefused, who + ": servo reports " + model_description(info.model_number) +
+                                                  "; accepted: " + dynamixel::accepted_models() +
+                                                  "; nothing was written");
+  return info;
 }
 
 /// Pings at every rate of `range` and returns the servos that answered, by rate (in the order tried), then ID.
