@@ -30,10 +30,12 @@
 ///   - "in_cycle" (the default, and `snakecpp simulate`'s): in the step, on the state at t_k, applied at once;
 ///   - "thread" (`snake-controller`'s default): in a thread of their own (control/selection_thread.hpp), so that a
 ///     real-time cycle never waits for one. The selection of step 1 runs on the state at t_k, forecast to
-///     t_k + t_sigma under the mode in force (control/selection_job.hpp), and applies at t_k + t_sigma; the first mode, from the state at t = 0, applies at once (in the step, or in select_first()
-///     before a real-time clock starts), and the state at t = 0 also gives the selection that applies at t_sigma. A selection on a stop applies as soon as it comes. In virtual time (set_selection_waits(true), the
-///     default) the step a result is due at waits for it, so a run is reproducible; a real-time loop goes on in
-///     the mode it is in and applies a late result when it comes (selection_timing() counts it).
+///     t_k + t_sigma under the mode in force (control/selection_job.hpp), and applies at t_k + t_sigma. The first
+///     mode, from the state at t = 0, applies at once (in the step, or in select_first() before a real-time clock
+///     starts), and the state at t = 0 also gives the selection that applies at t_sigma. A selection on a stop
+///     applies as soon as it comes. In virtual time (set_selection_waits(true), the default) the step a result is
+///     due at waits for it, so a run is reproducible; a real-time loop goes on in the mode it is in and applies a
+///     late result when it comes (selection_timing() counts it).
 /// The reference time is t under `[control] constraint = "stop"` (the paper's eq. 20: u = 0 past u_lim). Under
 /// `constraint = "scale"` eq. (20) scales u to u_lim and t_ref advances by the same fraction of dt, catching up its
 /// lag when the input has room (control/reference_time.hpp says why); the record carries t_ref.
@@ -204,9 +206,8 @@ class ControlLoop {
   /// would otherwise hold up the first cycle). Nothing under "in_cycle", or after step 0.
   void select_first(const Head& head, const Joints& q) {
     if (!thread_ || k_ != 0 || primed_) return;
-    first_ = selection_.run(job(scales_reference() ? ref_.t_ref(0.0) : 0.0, scales_reference() ? ref_.lag : 0.0,
-                                Traits::state(head, q), -1, false),
-                            spec_.modes, spec_.target);
+    // At step 0 the reference time is 0 and has no lag, under either rule of eq. (20).
+    first_ = selection_.run(job(0.0, 0.0, Traits::state(head, q), -1, false), spec_.modes, spec_.target);
     primed_ = true;
   }
 

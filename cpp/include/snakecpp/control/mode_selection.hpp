@@ -111,7 +111,6 @@ class PredictiveModeSelector {
   /// step as the loop would advance them. The result lives in the selector until its next call.
   const State& forecast(double t, const State& state, const Grounded& mode, const Target& target, double& lag,
                         int steps, double& t_ref) {
-    ahead_ = state;
     const double dt = settings_.dt;
     const double lag_end = hold(t, state, mode, target, lag, steps, ahead_, [](const auto&, const auto&) {});
     const bool scale = controller_.gains().constraint == InputConstraint::scale;

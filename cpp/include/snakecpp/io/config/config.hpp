@@ -279,8 +279,8 @@ inline void read_control(const toml::table& doc, Config& c, Schema* schema, bool
   k.selection_given = r.has("selection");
   k.selection = r.string("selection", to_string(k.selection), {"in_cycle", "thread"},
                          "where the mode selection runs: in the step at t_k, applied at once (the default of "
-                         "`snakecpp simulate`), or in a thread of its own on the state at t_k, applied at t_k + "
-                         "t_sigma (the default of snake-controller)") == "thread"
+                         "`snakecpp simulate`), or in a thread of its own on the state at t_k forecast to t_k + "
+                         "t_sigma, applied there (the default of snake-controller)") == "thread"
                     ? SelectionTiming::thread
                     : SelectionTiming::in_cycle;
   k.horizon = r.number("horizon", k.horizon, Range::closed(0, 60),
