@@ -210,20 +210,29 @@ TYPED_TEST(ControlLoopTest, ReselectOnStopRunsAnUnstoppedModeInTheSameStep) {
   const double u_first = r0.u.norm();
   ASSERT_LT(u_min, u_first) << "the test needs a mode with a smaller input than the selected one";
   const double u_lim = 0.5 * (u_min + u_first);
-  for (const bool reselect : {false, true}) {
-    const auto cfg = Setting<TypeParam>::config("[control]\nu_lim = " + std::to_string(u_lim) +
-                                                "\nreselect_on_stop = " + (reselect ? "true" : "false") + "\n");
-    typename TestFixture::Loop loop(Setting<TypeParam>::spec(cfg));
-    const auto& r = loop.step(s.head, Traits::joints(s));
-    if (!reselect) {
-      EXPECT_TRUE(r.stopped);
-      EXPECT_EQ(r.mode, r0.mode);
-      EXPECT_EQ(r.u.norm(), 0.0);
-    } else {
-      EXPECT_FALSE(r.stopped);
-      EXPECT_NE(r.mode, r0.mode);
-      EXPECT_TRUE(r.selected);
-      EXPECT_LE(r.u.norm(), u_lim + 1e-12);
+  int reselected_mode = -1;
+  // Under selection = "thread" the same: step 0's scheduled job is still in the slot when the stop comes, and a
+  // loop in virtual time lets it finish instead of skipping the reselection (which made runs depend on the thread).
+  for (const char* timing : {"in_cycle", "thread"}) {
+    for (const bool reselect : {false, true}) {
+      SCOPED_TRACE(std::string("selection = ") + timing + ", reselect_on_stop = " + (reselect ? "true" : "false"));
+      const auto cfg = Setting<TypeParam>::config("[control]\nu_lim = " + std::to_string(u_lim) +
+                                                  "\nreselect_on_stop = " + (reselect ? "true" : "false") +
+                                                  "\nselection = \"" + timing + "\"\n");
+      typename TestFixture::Loop loop(Setting<TypeParam>::spec(cfg));
+      const auto& r = loop.step(s.head, Traits::joints(s));
+      if (!reselect) {
+        EXPECT_TRUE(r.stopped);
+        EXPECT_EQ(r.mode, r0.mode);
+        EXPECT_EQ(r.u.norm(), 0.0);
+      } else {
+        EXPECT_FALSE(r.stopped);
+        EXPECT_NE(r.mode, r0.mode);
+        EXPECT_TRUE(r.selected);
+        EXPECT_LE(r.u.norm(), u_lim + 1e-12);
+        if (reselected_mode < 0) reselected_mode = r.mode;
+        EXPECT_EQ(r.mode, reselected_mode) << "the two timings left the stop for different modes";
+      }
     }
   }
 }

@@ -332,13 +332,21 @@ class ControlLoop {
       // reference's rate loses more time than another mode that the input can follow. Only allowed modes whose
       // input is neither stopped nor scaled compete (control/selection_job.hpp); if there is none, the input stays
       // as it is. Under "thread" the job goes to the thread when its slot is free; a loop that waits takes the
-      // result in this step, a real-time loop at the first step after it came.
+      // result in this step, a real-time loop at the first step after it came. A loop that waits first lets a
+      // scheduled job still in the slot finish (its result is kept until it is due): otherwise whether this stop
+      // is left would depend on how fast the thread was, and a virtual-time run would not reproduce.
       bool chose = false;
       if (!thread_) {
         chose = apply(selection_.run(job(t_ref, lag, s, mode_, true), spec_.modes, spec_.target));
-      } else if (post(t_ref, lag, s, mode_, true) && waits_) {
-        thread_->wait();
-        chose = apply_due_selection();
+      } else {
+        if (waits_) {
+          thread_->wait();
+          chose = apply_due_selection();
+        }
+        if (post(t_ref, lag, s, mode_, true) && waits_) {
+          thread_->wait();
+          chose = apply_due_selection() || chose;
+        }
       }
       if (chose) in_ = controller_.input(head, q, spec_.modes[mode_], w_d_used, w_d_dot);
     }
