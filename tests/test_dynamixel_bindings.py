@@ -105,7 +105,10 @@ def test_faults_retry_or_name_the_servo(emu, bus):
     emu.inject_hardware_error(4, 0x20)
     assert bus.read(4, "Hardware Error Status") == 0x20
     assert bus.last_status.alert
-    bus.reboot(4)
+    bus.reboot(4)                     # acknowledged, then the servo boots and hears nothing for 0.4 s
+    with pytest.raises(dxl.BusError, match="servo 4: timeout"):
+        bus.ping(4)
+    emu.advance(0.41)
     assert bus.read(4, "Hardware Error Status") == 0
     emu.set_absent(5)
     with pytest.raises(dxl.BusError, match="servo 5"):

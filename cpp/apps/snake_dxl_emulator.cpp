@@ -38,6 +38,7 @@ const char* kUsage =
     "  --model ID=NUM      servo ID reports model number NUM instead of 1040 (XH430-V350-R), 0..65535\n"
     "  --servo-baud ID=BAUD servo ID starts at BAUD instead of --baud (an XH430 rate): it answers only at BAUD\n"
     "  --fault SPEC        drop=P crc=P garbage=P late=P[:SECONDS] rxcrc=P vanish=ID@SECONDS overload=ID@SECONDS\n"
+    "                      overheat=ID@SECONDS watchdog=ID@SECONDS\n"
     "  --seed N            random seed of the faults (default 1)\n"
     "  --stdin-eof         also exit when standard input is closed\n"
     "The first line on stdout is the pseudo-terminal's device path.\n";

@@ -497,7 +497,7 @@ void bind_dynamixel(py::module_& parent) {
       "Emulated XH430-V350-R chain on a pseudo-terminal, served by a thread (see docs/dynamixel.md).")
       .def(py::init([](const std::vector<int>& ids, int baud, bool virtual_time, bool pace, int return_delay,
                        double max_acceleration, const std::vector<std::string>& faults, std::uint64_t seed,
-                       const std::map<int, int>& models, const std::map<int, int>& bauds) {
+                       const std::map<int, int>& models, const std::map<int, int>& bauds, double reboot_time) {
              dxl::EmulatorOptions o;
              o.ids = ids;
              o.baud = baud;
@@ -508,13 +508,16 @@ void bind_dynamixel(py::module_& parent) {
              o.faults = fault_config(faults, seed);
              o.models.assign(models.begin(), models.end());
              o.bauds.assign(bauds.begin(), bauds.end());
+             o.reboot_time = reboot_time;
              return std::make_shared<dxl::Emulator>(o); }),
            py::arg("ids"), py::arg("baud") = 57600, py::arg("virtual_time") = false, py::arg("pace") = true,
            py::arg("return_delay") = -1, py::arg("max_acceleration") = 0.0, py::arg("faults") = std::vector<std::string>{},
            py::arg("seed") = 1, py::arg("models") = std::map<int, int>{}, py::arg("bauds") = std::map<int, int>{},
-           "faults: specs like 'drop=0.1', 'late=0.05:0.03', 'vanish=5@2.0', 'overload=3@1.5'; "
-           "models: {id: model number} for servos that report another model than 1040; "
-           "bauds: {id: bit/s} for servos that start at another rate than baud (they answer only at theirs).")
+           py::arg("reboot_time") = 0.4,
+           "faults: specs like 'drop=0.1', 'late=0.05:0.03', 'vanish=5@2.0', 'overload=3@1.5', 'overheat=3@1.5', "
+           "'watchdog=3@1.5'; models: {id: model number} for servos that report another model than 1040; "
+           "bauds: {id: bit/s} for servos that start at another rate than baud (they answer only at theirs); "
+           "reboot_time: seconds a rebooted servo hears nothing while it boots (a real one: about 0.4 s).")
       .def_property_readonly("port", &dxl::Emulator::port_path, "Device path of the pty.")
       .def_property_readonly("time", &dxl::Emulator::time)
       .def_property_readonly("virtual_time", &dxl::Emulator::virtual_time)

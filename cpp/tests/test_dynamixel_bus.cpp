@@ -91,7 +91,9 @@ TEST(DxlBus, ReadWriteByNameAndServoErrors) {
   ASSERT_TRUE(bus.action(kBroadcastId).ok());
   ASSERT_TRUE(bus.read(7, "Goal Velocity", &v).ok());
   EXPECT_EQ(v, 50);
-  ASSERT_TRUE(bus.reboot(7).ok());
+  ASSERT_TRUE(bus.reboot(7).ok());  // acknowledged at once, then the servo boots, deaf
+  EXPECT_EQ(bus.ping(7).fault, Fault::kTimeout);
+  emu.advance(EmulatorOptions{}.reboot_time + 0.01);
   ASSERT_TRUE(bus.read(7, "Torque Enable", &v).ok());
   EXPECT_EQ(v, 0);
   ASSERT_TRUE(bus.factory_reset(7, ResetOption::kExceptIdAndBaud).ok());
@@ -402,6 +404,7 @@ TEST(DxlBus, OverloadRaisesAlertTorqueOffRebootClears) {
   EXPECT_TRUE(st.alert());
   EXPECT_EQ(st.id, 1);
   ASSERT_TRUE(bus.reboot(1).ok());
+  emu.advance(EmulatorOptions{}.reboot_time + 0.01);  // it boots
   st = bus.read(1, "Hardware Error Status", &hw);
   EXPECT_FALSE(st.alert());
   EXPECT_EQ(hw, 0);

@@ -27,7 +27,8 @@
 /// Faults (FaultConfig; or inject() for the next N replies): dropped replies, corrupted CRC, garbage
 /// bytes before a reply, late replies (sent `late_s` later, after the driver has timed out), instructions
 /// corrupted on the way in (the servo answers CRC Error), a servo that disappears at a time, a servo that
-/// overloads at a time (Overload Error, torque off, alert bit), a servo whose Bus Watchdog expires at a time.
+/// overloads or overheats at a time (Overload / Overheating Error, torque off, alert bit), a servo whose Bus
+/// Watchdog expires at a time. A rebooted servo is deaf for EmulatorOptions::reboot_time while it boots.
 ///
 /// \warning One client at a time: the pty has one slave side. The emulator keeps its own slave descriptor
 /// open so that a client can close and reopen the port.
@@ -85,6 +86,7 @@ struct FaultConfig {
   double rx_crc = 0;                  ///< probability that an instruction arrives corrupted (servo: CRC Error)
   std::vector<TimedFault> vanish;     ///< servos that disappear from the bus at a time
   std::vector<TimedFault> overload;   ///< servos that raise Overload Error at a time
+  std::vector<TimedFault> overheat;   ///< servos that raise Overheating Error at a time
   /// servos whose Bus Watchdog expires at a time, as if the bus had been silent for them longer than its interval
   std::vector<TimedFault> watchdog;
   std::uint64_t seed = 1;             ///< random seed
@@ -105,6 +107,9 @@ struct EmulatorOptions {
   /// Servos that start at another Baud Rate than `baud`: (ID, bit/s) pairs, each an XH430 rate (a servo taken from
   /// another robot; it answers only a client at its own rate, see check_client_baud).
   std::vector<std::pair<int, int>> bauds;
+  /// How long a servo hears nothing after a Reboot [s]. A real servo acknowledges the Reboot, then is silent while
+  /// it boots: about 0.4 s measured on an XC330 (ROBOTIS-GIT/emanual issue 1698; undocumented by ROBOTIS).
+  double reboot_time = 0.4;
 };
 
 /// A snapshot of one servo, for tests and for the simulated head pose.
@@ -150,6 +155,7 @@ class Emulator {
   explicit Emulator(const EmulatorOptions& options)
       : options_(options), chain_(options.ids, options.baud), rng_(options.faults.seed), start_(detail::monotonic_s()) {
     check_faults(options.faults);
+    chain_.set_reboot_time(options.reboot_time);
     if (options.return_delay > 254) throw std::invalid_argument("return_delay = " + std::to_string(options.return_delay) + " is out of range: need 0 <= return_delay <= 254");
     for (const auto& m : options.models) {
       if (chain_.index_of(m.first) < 0)
@@ -526,17 +532,19 @@ class Emulator {
   /// Fires vanish / overload events whose time has come (lock held).
   void timed_faults_locked() {
     const double now = now_locked();
-    enum Kind { kVanish, kOverload, kWatchdog };
+    enum Kind { kVanish, kOverload, kWatchdog, kOverheat };
     auto fire = [&](const std::vector<TimedFault>& list, Kind kind) {
       for (std::size_t k = 0; k < list.size(); ++k) {
         const TimedFault& tf = list[k];
-        const std::size_t key = k * 3 + static_cast<std::size_t>(kind);
+        const std::size_t key = k * 4 + static_cast<std::size_t>(kind);
         if (now < tf.at_s || std::find(fired_.begin(), fired_.end(), key) != fired_.end()) continue;
         const int i = chain_.index_of(tf.id);
         if (i < 0) continue;
         fired_.push_back(key);
         if (kind == kOverload)
           chain_.at(static_cast<std::size_t>(i)).inject_hardware_error(kOverloadError);
+        else if (kind == kOverheat)
+          chain_.at(static_cast<std::size_t>(i)).inject_hardware_error(kOverheatingError);
         else if (kind == kWatchdog)
           chain_.at(static_cast<std::size_t>(i)).expire_watchdog();
         else
@@ -546,6 +554,7 @@ class Emulator {
     fire(options_.faults.vanish, kVanish);
     fire(options_.faults.overload, kOverload);
     fire(options_.faults.watchdog, kWatchdog);
+    fire(options_.faults.overheat, kOverheat);
   }
 
   EmulatorOptions options_;          ///< settings
@@ -640,7 +649,7 @@ inline std::pair<int, int> parse_servo_baud(const std::string& v) {
 }
 
 /// Adds one fault spec to `f`: "drop=P", "crc=P", "garbage=P", "late=P" or "late=P:SECONDS",
-/// "vanish=ID@SECONDS", "overload=ID@SECONDS", "watchdog=ID@SECONDS", "seed=N". \throws std::invalid_argument naming the spec.
+/// "vanish=ID@SECONDS", "overload=ID@SECONDS", "overheat=ID@SECONDS", "watchdog=ID@SECONDS", "seed=N". \throws std::invalid_argument naming the spec.
 inline void parse_fault(const std::string& spec, FaultConfig& f) {
   const std::size_t eq = spec.find('=');
   const std::string key = spec.substr(0, eq);
@@ -648,7 +657,7 @@ inline void parse_fault(const std::string& spec, FaultConfig& f) {
   auto bad = [&]() -> std::invalid_argument {
     return std::invalid_argument("fault spec '" + spec +
                                  "': need drop=P, crc=P, garbage=P, late=P[:SECONDS], rxcrc=P, vanish=ID@SECONDS, "
-                                 "overload=ID@SECONDS, watchdog=ID@SECONDS or seed=N, with 0 <= P <= 1");
+                                 "overload=ID@SECONDS, overheat=ID@SECONDS, watchdog=ID@SECONDS or seed=N, with 0 <= P <= 1");
   };
   if (eq == std::string::npos || val.empty()) throw bad();
   try {
@@ -670,12 +679,12 @@ inline void parse_fault(const std::string& spec, FaultConfig& f) {
         if (!secs.empty()) f.late_s = std::stod(secs);
         if (!(f.late_s >= 0 && f.late_s <= 10)) throw bad();
       }
-    } else if (key == "vanish" || key == "overload" || key == "watchdog") {
+    } else if (key == "vanish" || key == "overload" || key == "overheat" || key == "watchdog") {
       const std::size_t at = val.find('@');
       if (at == std::string::npos) throw bad();
       TimedFault tf{std::stoi(val.substr(0, at)), std::stod(val.substr(at + 1))};
       if (tf.id < 0 || tf.id > kMaxId || !(tf.at_s >= 0)) throw bad();
-      (key == "vanish" ? f.vanish : key == "overload" ? f.overload : f.watchdog).push_back(tf);
+      (key == "vanish" ? f.vanish : key == "overload" ? f.overload : key == "overheat" ? f.overheat : f.watchdog).push_back(tf);
     } else if (key == "seed") {
       f.seed = std::stoull(val);
     } else {

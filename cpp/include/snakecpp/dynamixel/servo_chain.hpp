@@ -21,6 +21,8 @@
 ///    ends a fast reply there (the chain of partial packets is broken), so the packet stays incomplete.
 ///  - A servo whose Baud Rate does not match the client's speed does not answer (it sees garbage).
 ///  - Return Delay Time is added before each servo's reply (cumulative along a group reply).
+///  - After Reboot a servo answers the Reboot's status packet at once, then hears nothing for `reboot_time`
+///    seconds while it boots (set_reboot_time; an XC330 is silent for about 0.4 s: ROBOTIS-GIT/emanual issue 1698).
 #include <algorithm>
 #include <cstdint>
 #include <stdexcept>
@@ -59,6 +61,7 @@ class ServoChain {
         if (s.id() == id) throw std::invalid_argument("servo id " + std::to_string(id) + " appears twice");
       servos_.emplace_back(static_cast<std::uint8_t>(id), bi);
       absent_.push_back(false);
+      booting_until_.push_back(-1.0);
     }
   }
 
@@ -86,6 +89,14 @@ class ServoChain {
   bool absent(std::size_t i) const { return absent_.at(i); }
   /// The bus rate the servos were created with.
   int baud() const { return baud_; }
+  /// How long a rebooted servo stays deaf [s] (0: it answers at once). \throws std::invalid_argument outside [0, 10].
+  void set_reboot_time(double seconds) {
+    if (!(seconds >= 0 && seconds <= 10))
+      throw std::invalid_argument("reboot_time = " + std::to_string(seconds) + " s is out of range: need 0 <= reboot_time <= 10");
+    reboot_time_ = seconds;
+  }
+  /// Whether servo `i` is booting at time `now` (after a Reboot).
+  bool booting(std::size_t i, double now) const { return now < booting_until_.at(i); }
 
   /// Advances every servo by `dt` to time `now`.
   void step(double dt, double now) {
@@ -96,6 +107,7 @@ class ServoChain {
   /// unknown, every servo listens) and appends the replies.
   void handle(const Packet& p, double now, int client_baud, std::vector<Reply>& out) {
     client_baud_ = client_baud;
+    now_ = now;
     if (p.is_status()) return;  // another device's status packet: servos ignore it
     const auto inst = static_cast<Instruction>(p.instruction);
     const std::uint8_t* q = p.params.data();
@@ -152,6 +164,7 @@ class ServoChain {
         for_each_target(p.id, now, [&](VirtualServo& s) {
           if (!bcast) reply_if(out, s, 2, ErrorCode::kNone, nullptr, 0, t);
           s.reboot();
+          booting_until_[static_cast<std::size_t>(&s - servos_.data())] = now + reboot_time_;
         });
         return;
       case Instruction::kFactoryReset:
@@ -232,7 +245,7 @@ class ServoChain {
 
   /// Whether servo `i` is on the bus and understands the client's speed.
   bool listens(std::size_t i) const {
-    if (absent_[i]) return false;
+    if (absent_[i] || now_ < booting_until_[i]) return false;
     if (client_baud_ <= 0) return true;
     const int rate = xh430::kBaudRates[static_cast<std::size_t>(servos_[i].baud_index())];
     return std::abs(rate - client_baud_) <= rate / 50;  // 2 %: what a UART tolerates
@@ -331,6 +344,9 @@ class ServoChain {
 
   std::vector<VirtualServo> servos_;  ///< the chain
   std::vector<bool> absent_;          ///< servos taken off the bus
+  std::vector<double> booting_until_; ///< a rebooted servo hears nothing before this time [s]
+  double reboot_time_ = 0.4;          ///< how long a Reboot keeps a servo deaf [s]
+  double now_ = 0;                    ///< time of the current handle() [s]
   int baud_;                          ///< bus rate
   int client_baud_ = 0;               ///< speed of the client during the current handle()
 };
