@@ -23,7 +23,8 @@ from conftest import EXAMPLES, installed_program
 
 #: Exit codes of snake-controller (docs/firmware.md, "Exit codes").
 EXIT = {"finished": 0, "usage": 2, "start_refused": 3, "bus_fault": 4, "servo_lost": 5, "hardware_error": 6,
-        "missed_deadlines": 7, "stale_pose": 8, "joint_limit": 9, "watchdog_expired": 15, "sigint": 130,
+        "missed_deadlines": 7, "stale_pose": 8, "joint_limit": 9, "bad_command": 10, "log_error": 11,
+        "wrong_model": 12, "homing_failed": 13, "pose_source": 14, "watchdog_expired": 15, "sigint": 130,
         "sigterm": 143}
 
 

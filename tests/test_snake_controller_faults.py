@@ -73,6 +73,24 @@ def test_overload_stops_safely(tmp_path):
     assert s7["hardware_error"] != 0 and not s7["torque"]
 
 
+def test_reboot_on_error_reboots_an_overloaded_servo_and_finishes(tmp_path):
+    """--reboot-on-error: the same overload as above is met with a reboot, the shape restored, and the run goes on
+    to its last step with every row; faults.csv says what happened to which servo, controller.json counts it."""
+    out = tmp_path / "reboot"
+    r = run_controller("--config", str(paper_config(tmp_path, name="reboot.toml", duration=3.0)), "--emulate",
+                       "--no-realtime", "--quiet", "--reboot-on-error", "--fault", "overload=7@1.0", "--out", str(out))
+    assert r.returncode == EXIT["finished"], r.stderr
+    res = check_safe_stop(out)
+    assert res["steps_done"] == 60 and res["reboots"] == 1 and res["recovery_seconds"] > 0
+    rows = fault_rows(out)
+    outcomes = [row["outcome"] for row in rows]
+    assert outcomes[-3:] == ["alert", "reboot", "recovered"], rows
+    assert "servo 7" in rows[-2]["message"] and "Overload Error" in rows[-2]["message"]
+    assert "rebooting it (1 of at most 3)" in rows[-2]["message"]
+    s7 = res["emulator"]["servos"][6]
+    assert s7["hardware_error"] == 0 and s7["torque_enables"] == 2  # switched on at start, and again after the reboot
+
+
 def test_bus_watchdog_expiry_mid_run_stops_naming_the_servo(tmp_path):
     """A servo whose Bus Watchdog expired stops and ignores its goals with no alert bit: the per-cycle read of its
     Bus Watchdog byte notices it in that cycle (exit 15)."""

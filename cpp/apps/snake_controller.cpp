@@ -55,11 +55,14 @@ const char* kUsage =
     "  --emulate         run on an in-process emulated XH430-V350-R chain on a pseudo-terminal\n"
     "  --no-realtime     with --emulate: the emulator's virtual clock (as fast as the loop computes)\n"
     "  --fault SPEC      with --emulate: drop=P crc=P garbage=P late=P[:SECONDS] vanish=ID@SECONDS\n"
-    "                    overload=ID@SECONDS watchdog=ID@SECONDS seed=N (repeatable)\n"
+    "                    overload=ID@SECONDS overheat=ID@SECONDS watchdog=ID@SECONDS seed=N (repeatable)\n"
     "  --model ID=NUM    with --emulate: emulated servo ID reports model number NUM (repeatable)\n"
     "  --position ID=RAD with --emulate: emulated servo ID starts at servo angle RAD instead of the [initial]\n"
     "                    shape (repeatable)\n"
     "  --no-homing       skip the homing move to the start shape ([bus] homing = false)\n"
+    "  --reboot-on-error reboot a servo whose error a reboot clears (overload, input voltage, an expired Bus\n"
+    "                    Watchdog), restore the shape and go on, at most [bus] max_reboots times\n"
+    "                    ([bus] reboot_on_error = true)\n"
     "  --quiet           no progress line\n"
     "Exit status: 0 finished, 2 usage/config, 3 start refused, 4 bus fault, 5 servo lost, 6 hardware error,\n"
     "7 missed deadlines, 8 stale pose, 9 joint limit, 10 bad command, 11 log error, 12 wrong servo model,\n"
@@ -152,6 +155,7 @@ void write_result(const std::string& path, const snakecpp::firmware::LoopResult&
                r.realtime ? "true" : "false", r.dt, r.steps_planned, r.steps_done);
   std::fprintf(f, "  \"missed_deadlines\": %d,\n  \"max_consecutive_missed\": %d,\n  \"faults\": %d,\n", r.missed,
                r.max_consecutive_missed, r.faults);
+  std::fprintf(f, "  \"reboots\": %d,\n  \"recovery_seconds\": %.4f,\n", r.reboots, r.recovery_time);
   write_timing(f, "lateness", r.lateness);
   write_timing(f, "cycle", r.cycle);
   write_timing(f, "pose", r.pose);
@@ -232,7 +236,7 @@ int main(int argc, char** argv) {
   using namespace snakecpp::mocap;
   std::string config_path, out_dir, port;
   int baud = 0;
-  bool emulate = false, no_realtime = false, quiet = false, no_homing = false;
+  bool emulate = false, no_realtime = false, quiet = false, no_homing = false, reboot_on_error = false;
   dynamixel::FaultConfig faults;
   bool have_faults = false;
   std::vector<std::pair<int, int>> models;         // --model
@@ -259,6 +263,7 @@ int main(int argc, char** argv) {
     else if (a == "--no-realtime") no_realtime = true;
     else if (a == "--quiet") quiet = true;
     else if (a == "--no-homing") no_homing = true;
+    else if (a == "--reboot-on-error") reboot_on_error = true;
     else if (a == "--fault") {
       const std::string v = value();
       try {
@@ -324,6 +329,7 @@ int main(int argc, char** argv) {
   }
   if (baud) bus_cfg.baud = baud;
   if (no_homing) bus_cfg.homing = false;
+  if (reboot_on_error) bus_cfg.reboot_on_error = true;
   if (!port.empty()) bus_cfg.port = port;
   if (emulate) bus_cfg.latency_allowance = bus_cfg.emulator_latency_allowance;
   if ((mocap.source == "udp" || mocap.source == "natnet") && no_realtime)

@@ -72,7 +72,7 @@ class CountingClock final : public LoopClock {
  public:
   CountingClock(double dt, dynamixel::Emulator& emu, int warm_up, int last)
       : LoopClock(dt), inner_(dt, emu), warm_up_(warm_up), last_(last) {}
-  void start() override { inner_.start(); }
+  void resume(double t) override { inner_.resume(t); }
   double wait(int k, const volatile std::sig_atomic_t* stop) override {
     g_counting = false;
     const double late = inner_.wait(k, stop);

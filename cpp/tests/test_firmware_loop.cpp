@@ -66,6 +66,18 @@ void read_log(LoopRun& r) {
   }
 }
 
+/// Rows of `dir`/faults.csv whose outcome column is `outcome`.
+int fault_rows(const std::string& dir, const std::string& outcome) {
+  std::ifstream in(dir + "/faults.csv");
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    n += f.size() > 3 && f[3] == outcome;
+  }
+  return n;
+}
+
 int column(const LoopRun& r, const std::string& name) {
   for (std::size_t i = 0; i < r.header.size(); ++i)
     if (r.header[i] == name) return static_cast<int>(i);
@@ -86,7 +98,7 @@ class StallingClock final : public LoopClock {
  public:
   StallingClock(double dt, dynamixel::Emulator& emu, const Stall* stall)
       : LoopClock(dt), inner_(dt, emu), emu_(emu), stall_(stall) {}
-  void start() override { inner_.start(); }
+  void resume(double t) override { inner_.resume(t); }
   double wait(int k, const volatile std::sig_atomic_t* stop) override {
     const double late = inner_.wait(k, stop);
     if (stall_ && k == stall_->at) {
@@ -108,7 +120,8 @@ class StallingClock final : public LoopClock {
 LoopRun run_loop(const std::string& name, const std::string& text, const dynamixel::FaultConfig& faults = {},
              std::vector<int> emu_ids = {}, const volatile std::sig_atomic_t* stop = nullptr,
              bool place_initial_shape = true, std::vector<std::pair<int, int>> models = {},
-             std::vector<std::pair<int, double>> positions = {}, const Stall* stall = nullptr) {
+             std::vector<std::pair<int, double>> positions = {}, const Stall* stall = nullptr,
+             double reboot_time = dynamixel::EmulatorOptions{}.reboot_time) {
   LoopRun run;
   run.dir = ::testing::TempDir() + "fw_" + name;
   std::filesystem::create_directories(run.dir);
@@ -121,6 +134,7 @@ LoopRun run_loop(const std::string& name, const std::string& text, const dynamix
   if (!emu_ids.empty()) eo.ids = emu_ids;
   eo.faults = faults;
   eo.models = models;
+  eo.reboot_time = reboot_time;
   dynamixel::Emulator emu(eo);
   if (place_initial_shape) place_start_shape(emu, map, cfg.initial.phi, eo.ids);
   for (const auto& p : positions) emu.set_position(p.first, p.second);
@@ -453,4 +467,84 @@ TEST(FirmwareLoop, LogThroughTheRingEqualsTheInlineLog) {
   EXPECT_EQ(a.rows.size(), 40u);
   EXPECT_EQ(ta, tb);
   EXPECT_GT(ta.size(), 1000u);
+}
+
+// [bus] reboot_on_error: an Overload Error on a yaw servo, then on a pitch servo. Each is rebooted, set up again,
+// and the shape restored, while the experiment's clock is held; the run goes on as if nothing had happened: every
+// row is there at t = k dt, and it tracks as the kinematic experiment does (the joints stood still meanwhile).
+// The yaw servo's angle is past half a turn from its centre ([bus] zero_offset 3.0 rad), so its reboot takes a turn
+// from its Present Position, which the recovery must give back: otherwise phi_0 would jump by 2 pi.
+TEST(FirmwareLoop, RebootOnErrorRecoversFromOverloadsAndGoesOn) {
+  std::string bus = "[bus]\nreboot_on_error = true\nzero_offset = [3.0";
+  for (int j = 1; j < 17; ++j) bus += ", 0.0";
+  bus += "]\n";
+  const std::string text = paper_config(6.0, bus);
+  dynamixel::FaultConfig f;
+  f.overload.push_back({1, 1.5});  // yaw joint 1 (phi_0)
+  f.overload.push_back({8, 3.0});  // pitch joint 8 (wheel 3)
+  LoopRun r = run_loop("reboot", text, f);
+  ASSERT_EQ(r.result.cause, StopCause::kFinished) << r.result.message;
+  EXPECT_EQ(r.result.steps_done, 120);
+  EXPECT_EQ(r.result.reboots, 2);
+  EXPECT_EQ(fault_rows(r.dir, "reboot"), 2);
+  EXPECT_EQ(fault_rows(r.dir, "recovered"), 2);
+  EXPECT_EQ(fault_rows(r.dir, "retried"), 0) << "the boot's unanswered Pings are not the next read's faults";
+  expect_safe(r);
+  // The precondition of the turn: phi_0 + 3.0 rad beyond pi all along (the reboot came in the first half).
+  const int phi0 = column(r, "phi_0");
+  double phi0_min = 1e9;
+  for (std::size_t k = 0; k < r.rows.size() / 2; ++k) phi0_min = std::min(phi0_min, r.rows[k][phi0]);
+  ASSERT_GT(phi0_min + 3.0, kPi<double>) << "servo 1 never passed half a turn: the test shows nothing";
+  const KinematicGap g = compare_with_kinematics(r, text);
+  std::printf("two reboots, %.3f s of recovery: max |e - e_sim| = %.4g, max |phi - phi_sim| = %.4g, %d steps in "
+              "other modes\n", r.result.recovery_time, g.e_gap, g.phi_gap, g.mode_steps_differ);
+  EXPECT_LT(g.e_gap, 0.01);
+  EXPECT_LT(g.phi_gap, 0.05);
+}
+
+// An expired Bus Watchdog mid-run is recoverable too (the servo is well; the bus was silent for it).
+TEST(FirmwareLoop, RebootOnErrorRecoversAnExpiredWatchdog) {
+  dynamixel::FaultConfig f;
+  f.watchdog.push_back({6, 1.0});
+  LoopRun r = run_loop("reboot_watchdog", paper_config(3.0, "[bus]\nreboot_on_error = true\n"), f);
+  ASSERT_EQ(r.result.cause, StopCause::kFinished) << r.result.message;
+  EXPECT_EQ(r.result.steps_done, 60);
+  EXPECT_EQ(r.result.reboots, 1);
+  expect_safe(r);
+}
+
+// What a reboot does not mend stops as before, and says why it was not rebooted: an overheated servo, and an error
+// that comes back more often than [bus] max_reboots allows.
+TEST(FirmwareLoop, RebootOnErrorStopsOnWhatARebootDoesNotMend) {
+  {
+    dynamixel::FaultConfig f;
+    f.overheat.push_back({7, 1.0});
+    LoopRun r = run_loop("reboot_overheat", paper_config(3.0, "[bus]\nreboot_on_error = true\n"), f);
+    EXPECT_EQ(r.result.cause, StopCause::kHardwareError) << r.result.message;
+    EXPECT_EQ(r.result.reboots, 0);
+    EXPECT_NE(r.result.message.find("Overheating Error"), std::string::npos) << r.result.message;
+    EXPECT_NE(r.result.message.find("not rebooted"), std::string::npos) << r.result.message;
+    expect_safe(r);
+  }
+  {
+    dynamixel::FaultConfig f;
+    for (double t : {0.8, 1.6, 2.4}) f.overload.push_back({3, t});
+    LoopRun r = run_loop("reboot_max", paper_config(4.0, "[bus]\nreboot_on_error = true\nmax_reboots = 2\n"), f);
+    EXPECT_EQ(r.result.cause, StopCause::kHardwareError) << r.result.message;
+    EXPECT_EQ(r.result.reboots, 2);
+    EXPECT_NE(r.result.message.find("max_reboots = 2"), std::string::npos) << r.result.message;
+    expect_safe(r);
+  }
+}
+
+// A servo that is still silent [bus] reboot_timeout after its Reboot is lost (exit 5), and the safe stop follows.
+TEST(FirmwareLoop, RebootOnErrorGivesUpOnAServoThatDoesNotComeBack) {
+  dynamixel::FaultConfig f;
+  f.overload.push_back({5, 1.0});
+  LoopRun r = run_loop("reboot_silent", paper_config(3.0, "[bus]\nreboot_on_error = true\nreboot_timeout = 0.5\n"), f,
+                       {}, nullptr, true, {}, {}, nullptr, /*reboot_time=*/5.0);
+  EXPECT_EQ(r.result.cause, StopCause::kServoLost) << r.result.message;
+  EXPECT_NE(r.result.message.find("reboot_timeout = 0.50"), std::string::npos) << r.result.message;
+  EXPECT_EQ(fault_rows(r.dir, "recovered"), 0);
+  expect_safe(r);
 }

@@ -67,6 +67,12 @@ struct BusConfig {
   bool lock_memory = true;             ///< real time: mlockall + pre-fault the stack at start (warn if refused)
   bool log_thread = true;              ///< log.csv through a ring and a writer thread (firmware/log_ring.hpp)
   double yaw_limit = 0.0;              ///< stop when a measured |phi_i| exceeds this [rad] (exit 9); 0 = off
+  /// Mid-run, a recoverable servo error (Overload or Input Voltage Error, an expired Bus Watchdog) is met with
+  /// the Reboot instruction, the servo set up again, the robot's shape restored and the run continued, instead of
+  /// a stop (`snake-controller --reboot-on-error`; firmware/firmware_loop.hpp).
+  bool reboot_on_error = false;
+  int max_reboots = 3;                 ///< reboot_on_error: reboots in one run before an error stops it anyway
+  double reboot_timeout = 2.0;         ///< reboot_on_error: how long a rebooted servo may stay silent [s]
   double emulator_acceleration = 0.0;  ///< --emulate: physical acceleration limit of the outputs [rad/s^2]; 0 none
   /// --emulate: the latency allowance used instead of `latency_allowance` [s]. The emulated servos are a thread on
   /// the same computer: on a loaded machine its replies can take several ms to be scheduled (measured: p99 4.2 ms
@@ -171,6 +177,12 @@ inline BusConfig read_bus_config(const toml::table& doc, const config::Context& 
   b.log_thread = r.boolean("log_thread", b.log_thread, "log.csv through a ring and a writer thread");
   b.yaw_limit = r.number("yaw_limit", b.yaw_limit, Range::closed(0, 100),
                          "stop when a measured |phi_i| exceeds this, exit 9 [rad]; 0 = off");
+  b.reboot_on_error = r.boolean("reboot_on_error", b.reboot_on_error,
+                                "reboot a servo on a recoverable error (overload, input voltage, expired watchdog) "
+                                "and continue, instead of stopping");
+  b.max_reboots = r.integer("max_reboots", b.max_reboots, 1, 100, "reboot_on_error: reboots in one run before an error stops it");
+  b.reboot_timeout = r.number("reboot_timeout", b.reboot_timeout, Range::closed(0.1, 10),
+                              "reboot_on_error: how long a rebooted servo may stay silent [s]");
   b.emulator_acceleration = r.number("emulator_acceleration", b.emulator_acceleration, Range::closed(0, 1e6),
                                      "--emulate: acceleration limit of the emulated outputs [rad/s^2]; 0 none");
   b.emulator_latency_allowance = r.number("emulator_latency_allowance", b.emulator_latency_allowance, Range::closed(0, 1),

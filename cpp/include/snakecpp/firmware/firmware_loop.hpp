@@ -47,6 +47,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <utility>
@@ -122,6 +123,8 @@ struct LoopResult {
   bool fast_read = false;                   ///< Fast Sync Read still in use at the end
   std::size_t fallbacks = 0;                ///< fast reads that fell back to Sync Read
   SafeStopReport safe_stop;                 ///< what the safe stop achieved
+  int reboots = 0;                          ///< servos rebooted mid-run ([bus] reboot_on_error), each a row in faults.csv
+  double recovery_time = 0;                 ///< wall time the recoveries took, the experiment's clock held [s]
   /// Where the mode selection ran ([control] selection) and how it kept its time.
   struct Selection {
     bool in_thread = false;           ///< selection = "thread"
@@ -189,6 +192,7 @@ class FirmwareLoop {
           lateness(steps(cfg), 0.0), cycle_time(steps(cfg), 0.0), pose_time(steps(cfg), 0.0),
           compute_time(steps(cfg), 0.0), bus_time(steps(cfg), 0.0), log_time(steps(cfg), 0.0),
           pitch_goal(VectorN<double>::Zero(cfg.robot.n - 1)),
+          zero_u(VectorN<double>::Zero(cfg.robot.n)),
           lift_model(cfg.robot.n, cfg.robot.link_length),
           lift(std::make_unique<LiftShape>()),
           row(loop.record()) {
@@ -220,7 +224,8 @@ class FirmwareLoop {
     std::vector<double> extra = std::vector<double>(extra_columns(loop, latency_column).size(), 0.0);  ///< extra columns
     FaultLog faults;                         ///< faults.csv
     std::vector<double> lateness, cycle_time, pose_time, compute_time, bus_time, log_time;  ///< per cycle [s]
-    VectorN<double> pitch_goal;              ///< the pitch goals of the current mode
+    VectorN<double> pitch_goal;              ///< the pitch goals of the current mode (the last sent)
+    VectorN<double> zero_u;                  ///< every yaw velocity 0 (the recovery's hold)
     PlanarModeld lift_model;                 ///< the geometry the lift shape is designed on
     std::unique_ptr<LiftShape> lift;         ///< its workspace (tens of kB: on the heap, sized at start)
     StepRecord row;                          ///< the row being logged (a fixed-capacity copy)
@@ -230,6 +235,7 @@ class FirmwareLoop {
     dynamixel::BusStats prev;                ///< driver counters after the last read (recovered faults)
     std::size_t prev_fallbacks = 0;          ///< fast-read fallbacks after the last read
     int consecutive_missed = 0;              ///< missed deadlines in a row
+    int reboot_slot = -1;                    ///< the servo that read_joints() found worth a reboot
     std::size_t prev_rejected = 0;           ///< so that rejections before the first cycle get their row too
     double next_progress = 0;                ///< when the progress line is due [s, monotonic]
     char msg[512];                           ///< the stop message being formatted
@@ -279,7 +285,7 @@ class FirmwareLoop {
   /// or, without it, the robot must already stand within [bus] start_tolerance. False (r.res set) if it is not.
   bool reach_start_shape(Run& r, const volatile std::sig_atomic_t* stop) {
     const RobotState init = r.loop.initial_state();
-    if (bus_cfg_.homing) return home(r.loop, init, stop, r.faults, r.res);
+    if (bus_cfg_.homing) return home(r, init, stop);
     for (int i = 0; i < cfg_.robot.n; ++i) {
       const double d = joints_.phi()(i) - init.phi(i);
       if (std::abs(d) > bus_cfg_.start_tolerance) {
@@ -319,10 +325,16 @@ class FirmwareLoop {
     // 1. wait
     r.lateness[kk] = clock_.wait(k, stop);
     if (stop && *stop) return false;
-    const double t_wake = monotonic_now();
+    double t_wake = monotonic_now();
     const double t = clock_.now();
-    // 2. read
-    if (!read_joints(r, k, t)) return false;
+    // 2. read (and, with [bus] reboot_on_error, the recovery of a servo whose error a reboot clears: the cycle's
+    // clock is held meanwhile, and its timing starts again after it)
+    Read got;
+    while ((got = read_joints(r, k, t)) == Read::kReboot) {
+      if (!recover(r, k, stop)) return false;
+      t_wake = monotonic_now();
+    }
+    if (got == Read::kStop) return false;
     const VectorN<double>& phi = joints_.phi();
     const double t_read = monotonic_now();
     // 3. pose
@@ -371,17 +383,21 @@ class FirmwareLoop {
     return true;
   }
 
+  /// What step 2 found.
+  enum class Read { kOk, kStop, kReboot };
+
   /// Step 2: one read of every joint, then what must stop the run before its angles reach the controller: a
   /// read the retries did not clear, a hardware alert, a yaw joint past [bus] yaw_limit. Faults that the retries
-  /// did clear are only logged. False when the run must end (r.res set).
-  bool read_joints(Run& r, int k, double t) {
+  /// did clear are only logged. kStop when the run must end (r.res set); kReboot when [bus] reboot_on_error
+  /// takes a servo's error as recoverable (r.reboot_slot names it; its row is in faults.csv).
+  Read read_joints(Run& r, int k, double t) {
     const dynamixel::BusStatus st = joints_.read();
     if (!st.ok()) {
       r.faults.write(t, k, "read", "failed", st);
       std::snprintf(r.msg, sizeof r.msg, "step %d (t = %.3f s): reading the joints failed after %d attempts: %s: %s", k,
                     k * r.res.dt, st.attempts, describe_id(st.id).c_str(), st.message().c_str());
       set_cause(r, classify(st), r.msg);
-      return false;
+      return Read::kStop;
     }
     note_recovered(r, t, k, "read", st);
     // The servos' health came with the angles (JointBus::kReadAddress).
@@ -389,10 +405,33 @@ class FirmwareLoop {
     std::snprintf(when, sizeof when, "step %d (t = %.3f s)", k, k * r.res.dt);
     const StopCause health = servo_health(st, when, r.msg, sizeof r.msg);
     if (health != StopCause::kFinished) {
+      const int slot = faulted_slot(health);
+      const bool recoverable = slot >= 0 && recoverable_error(health, slot);
+      if (bus_cfg_.reboot_on_error && recoverable && r.res.reboots < bus_cfg_.max_reboots) {
+        r.reboot_slot = slot;
+        const std::size_t len = std::strlen(r.msg);
+        std::snprintf(r.msg + len, sizeof r.msg - len, "; [bus] reboot_on_error: rebooting it (%d of at most %d)",
+                      r.res.reboots + 1, bus_cfg_.max_reboots);
+        if (health == StopCause::kHardwareError) r.faults.write(t, k, "read", "alert", st);
+        r.faults.note(t, k, "read", "reboot", r.msg);
+        return Read::kReboot;
+      }
+      if (bus_cfg_.reboot_on_error) {
+        // Say why the reboot was not tried.
+        const std::size_t len = std::strlen(r.msg);
+        if (!recoverable)
+          std::snprintf(r.msg + len, sizeof r.msg - len,
+                        "; not rebooted: [bus] reboot_on_error takes only Overload and Input Voltage Errors and an "
+                        "expired Bus Watchdog (an overheated servo must cool, an encoder or electrical fault needs "
+                        "a look)");
+        else
+          std::snprintf(r.msg + len, sizeof r.msg - len, "; not rebooted again: %d reboots, [bus] max_reboots = %d",
+                        r.res.reboots, bus_cfg_.max_reboots);
+      }
       if (health == StopCause::kHardwareError) r.faults.write(t, k, "read", "alert", st);
       else r.faults.note(t, k, "read", "watchdog_expired", r.msg);
       set_cause(r, health, r.msg);
-      return false;
+      return Read::kStop;
     }
     const VectorN<double>& phi = joints_.phi();
     if (bus_cfg_.yaw_limit > 0) {
@@ -404,9 +443,102 @@ class FirmwareLoop {
                       k, k * r.res.dt, bad, phi(bad), bus_cfg_.yaw_limit);
         r.faults.note(t, k, "read", "joint_limit", r.msg);
         set_cause(r, StopCause::kJointLimit, r.msg);
-        return false;
+        return Read::kStop;
       }
     }
+    return Read::kOk;
+  }
+
+  /// The servo a health cause (servo_health) is about: the hardware error's or the expired watchdog's; -1 when
+  /// no servo can be named (an alert bit in a status packet that no slot matches).
+  int faulted_slot(StopCause health) const {
+    if (health == StopCause::kWatchdogExpired) return joints_.watchdog_expired_slot();
+    const int hw = joints_.hardware_error_slot();
+    return hw >= 0 ? hw : joints_.alert_slot();
+  }
+
+  /// Whether a reboot is a remedy: an expired Bus Watchdog (the servo is well; the bus was silent for it), and the
+  /// hardware errors a reboot clears for good when their cause has passed: Overload (a wheel stuck for a moment,
+  /// a push) and Input Voltage (a sag of the supply). Not Overheating (rebooted, the hot motor would be driven
+  /// again at once), nor Motor Encoder or Electrical Shock (a fault of the servo or its wiring), nor an alert bit
+  /// whose Hardware Error Status was not read.
+  bool recoverable_error(StopCause health, int slot) const {
+    if (health == StopCause::kWatchdogExpired) return true;
+    if (joints_.hardware_error_slot() != slot) return false;
+    const int bits = joints_.hardware_error(slot);
+    constexpr int kRecoverable = dynamixel::kOverloadError | dynamixel::kInputVoltageError;
+    return bits != 0 && (bits & ~kRecoverable) == 0;
+  }
+
+  /// [bus] reboot_on_error, in cycle k, for the servo r.reboot_slot: every yaw velocity 0 (the robot stands, its
+  /// wheels where they are), the Reboot instruction, the zero command repeated every period while the servo boots
+  /// (the other servos' watchdogs stay fed) until it answers a Ping again within [bus] reboot_timeout, its start-up
+  /// settings again (JointBus::restart), then a homing move back to the shape before the error (the yaw angles as
+  /// they are now, the pitch joints at the last goals sent). The experiment's clock is held meanwhile: the loop
+  /// goes on at cycle k with the target where it was, and the log has no gap in its rows. False with r.res set when
+  /// the recovery failed; the safe stop follows.
+  bool recover(Run& r, int k, const volatile std::sig_atomic_t* stop) {
+    const int slot = r.reboot_slot;
+    const std::string who = joints_.map().describe(slot);
+    const double t_pause = clock_.now(), wall0 = monotonic_now();
+    ++r.res.reboots;
+    auto fail = [&](StopCause c, const char* outcome) {
+      r.faults.note(t_pause, k, "recovery", outcome, r.msg);
+      set_cause(r, c, r.msg);
+      return false;
+    };
+    dynamixel::BusStatus st = joints_.write(r.zero_u, r.pitch_goal);
+    if (st.ok()) st = joints_.reboot(slot);
+    if (!st.ok()) {
+      std::snprintf(r.msg, sizeof r.msg, "step %d (t = %.3f s): recovery of %s: the Reboot instruction failed: %s", k,
+                    t_pause, who.c_str(), st.message().c_str());
+      return fail(classify(st), "failed");
+    }
+    clock_.start();
+    for (int h = 1;; ++h) {
+      clock_.wait(h, stop);
+      if (stop && *stop) {
+        std::snprintf(r.msg, sizeof r.msg, "%s during the recovery of %s", *stop == SIGTERM ? "SIGTERM" : "SIGINT", who.c_str());
+        return fail(*stop == SIGTERM ? StopCause::kSigterm : StopCause::kSigint, *stop == SIGTERM ? "sigterm" : "sigint");
+      }
+      if (joints_.booted(slot)) break;
+      if (clock_.now() > bus_cfg_.reboot_timeout) {
+        std::snprintf(r.msg, sizeof r.msg,
+                      "step %d (t = %.3f s): recovery of %s: no answer to Ping within [bus] reboot_timeout = %.2f s "
+                      "after the Reboot instruction", k, t_pause, who.c_str(), bus_cfg_.reboot_timeout);
+        return fail(StopCause::kServoLost, "failed");
+      }
+      st = joints_.write(r.zero_u, r.pitch_goal);
+      if (!st.ok()) {
+        std::snprintf(r.msg, sizeof r.msg, "step %d (t = %.3f s): recovery of %s: the command write failed: %s", k,
+                      t_pause, who.c_str(), st.message().c_str());
+        return fail(StopCause::kBusFault, "failed");
+      }
+    }
+    const double boot_time = clock_.now();
+    try {
+      joints_.restart(slot);
+    } catch (const StartError& e) {
+      std::snprintf(r.msg, sizeof r.msg, "step %d (t = %.3f s): recovery: %s", k, t_pause, e.what());
+      return fail(e.cause == StopCause::kStartRefused ? StopCause::kHardwareError : e.cause, "failed");
+    }
+    // Back to the shape before the error: the yaw joints where they stand, the pitch joints (a rebooted one hung
+    // limp) at their last goals.
+    HomingMove move(joints_.phi(), r.pitch_goal, bus_cfg_, r.res.dt);
+    if (!settle(move, r.pitch_goal, "recovery", stop, r.faults, r.res)) return false;
+    clock_.resume(t_pause);
+    source_.resume(t_pause);
+    r.consecutive_missed = 0;
+    // The Pings the booting servo left unanswered are the boot's, not faults of the next read (note_recovered).
+    r.prev = joints_.bus().stats();
+    r.prev_fallbacks = joints_.read_group().fallbacks();
+    const double took = monotonic_now() - wall0;
+    r.res.recovery_time += took;
+    std::snprintf(r.msg, sizeof r.msg,
+                  "step %d (t = %.3f s): %s rebooted: it answered after %.3f s, and the shape was restored %.3f s "
+                  "later (%.3f s wall time; the experiment's clock was held)",
+                  k, t_pause, who.c_str(), boot_time, move.elapsed(), took);
+    r.faults.note(t_pause, k, "recovery", "recovered", r.msg);
     return true;
   }
 
@@ -622,37 +754,47 @@ class FirmwareLoop {
     out = solve_lift_shape(model, phi, grounded, s, ws);
   }
 
-  /// The homing move (firmware/homing.hpp) on the loop's clock and bus. Returns false with res.cause / message
-  /// set when it failed (bus trouble, a hardware alert, a signal, or the time limit); the caller runs the safe stop.
-  bool home(const ControlLoop<PlanarModeld>& loop, const RobotState& init, const volatile std::sig_atomic_t* stop,
-            FaultLog& faults, LoopResult& res) {
-    const int n = cfg_.robot.n;
+  /// The homing move (firmware/homing.hpp) on the loop's clock and bus, to the start shape: [initial] phi and the
+  /// first mode's lift shape. Returns false with r.res.cause / message set when it failed (bus trouble, a hardware
+  /// alert, a signal, or the time limit); the caller runs the safe stop.
+  bool home(Run& r, const RobotState& init, const volatile std::sig_atomic_t* stop) {
     // The first mode is the one the experiment's first step selects from the start shape: under selection =
     // "thread" the loop has it already (select_first), else a probe's first step selects it (the same computation).
-    const Grounded* first = loop.first_mode();
+    const Grounded* first = r.loop.first_mode();
     std::unique_ptr<ControlLoop<PlanarModeld>> probe;
     if (!first) {
       probe = std::make_unique<ControlLoop<PlanarModeld>>(planar_loop_spec(cfg_));
       first = &probe->step(init.head, init.phi).grounded;
     }
-    VectorN<double> pitch_target = VectorN<double>::Zero(n - 1);
-    const PlanarModeld model(n, cfg_.robot.link_length);
-    auto lift = std::make_unique<LiftShape>();
-    pitch_goals(model, *lift, *first, init.phi, pitch_target);
-    HomingMove move(init.phi, pitch_target, bus_cfg_, res.dt);
+    VectorN<double> pitch_target = VectorN<double>::Zero(cfg_.robot.n - 1);
+    pitch_goals(r.lift_model, *r.lift, *first, init.phi, pitch_target);
+    HomingMove move(init.phi, pitch_target, bus_cfg_, r.res.dt);
+    r.res.homing.done = false;
+    const bool done = settle(move, pitch_target, "homing", stop, r.faults, r.res);
+    r.res.homing.done = done;
+    r.res.homing.steps = move.steps();
+    r.res.homing.duration = clock_.now();
+    r.res.homing.start_error = move.start_error();
+    r.res.homing.final_error = move.last_error();
+    r.res.homing.timeout = move.timeout();
+    if (done) r.pitch_goal = pitch_target;  // what the servos hold until cycle 0's command
+    return done;
+  }
+
+  /// Runs `move` (begun here, from the angles now) on the loop's clock, restarted at 0, until it arrives: each
+  /// period a read (with the servos' health), a step of the move, a write. `phase` names it in faults.csv and in
+  /// the messages ("homing", or a recovery); `pitch_target` is its pitch target, named when it times out. False
+  /// with res.cause / message set when it failed.
+  bool settle(HomingMove& move, const VectorN<double>& pitch_target, const char* phase,
+              const volatile std::sig_atomic_t* stop, FaultLog& faults, LoopResult& res) {
+    const int n = cfg_.robot.n;
     move.begin(joints_.phi(), joints_.pitch());
     VectorN<double> u = VectorN<double>::Zero(n), pitch_goal = pitch_target;
-    res.homing.done = false;
-    res.homing.start_error = move.start_error();
-    res.homing.timeout = move.timeout();
     char msg[512];
     auto fail = [&](StopCause c, const char* outcome) {
       res.cause = c;
       res.message = msg;
-      faults.note(clock_.now(), move.steps(), "homing", outcome, msg);
-      res.homing.steps = move.steps();
-      res.homing.duration = clock_.now();
-      res.homing.final_error = move.last_error();
+      faults.note(clock_.now(), move.steps(), phase, outcome, msg);
       return false;
     };
     clock_.start();
@@ -660,46 +802,42 @@ class FirmwareLoop {
       if (!(stop && *stop)) clock_.wait(h, stop);
       if (stop && *stop) {
         const bool term = *stop == SIGTERM;
-        std::snprintf(msg, sizeof msg, "%s during the homing move (%.3f s)", term ? "SIGTERM" : "SIGINT", clock_.now());
+        std::snprintf(msg, sizeof msg, "%s during the %s move (%.3f s)", term ? "SIGTERM" : "SIGINT", phase, clock_.now());
         return fail(term ? StopCause::kSigterm : StopCause::kSigint, term ? "sigterm" : "sigint");
       }
       dynamixel::BusStatus st = joints_.read();
       if (!st.ok()) {
-        faults.write(clock_.now(), h, "homing", "failed", st);
-        std::snprintf(msg, sizeof msg, "homing (t = %.3f s): reading the joints failed after %d attempts: %s", clock_.now(),
-                      st.attempts, st.message().c_str());
+        faults.write(clock_.now(), h, phase, "failed", st);
+        std::snprintf(msg, sizeof msg, "%s (t = %.3f s): reading the joints failed after %d attempts: %s", phase,
+                      clock_.now(), st.attempts, st.message().c_str());
         return fail(st.fault == dynamixel::Fault::kTimeout ? StopCause::kServoLost : StopCause::kBusFault, "failed");
       }
-      char when[48];
-      std::snprintf(when, sizeof when, "homing (t = %.3f s)", clock_.now());
+      char when[96];
+      std::snprintf(when, sizeof when, "%s (t = %.3f s)", phase, clock_.now());
       const StopCause health = servo_health(st, when, msg, sizeof msg);
       if (health != StopCause::kFinished)
         return fail(health, health == StopCause::kHardwareError ? "alert" : "watchdog_expired");
-      const HomingMove::Phase phase = move.step(joints_.phi(), joints_.pitch(), u, pitch_goal);
-      if (phase == HomingMove::kTimedOut) {
+      const HomingMove::Phase at = move.step(joints_.phi(), joints_.pitch(), u, pitch_goal);
+      if (at == HomingMove::kTimedOut) {
         const int w = move.worst_slot();
-        const double target = JointMap::is_yaw(w) ? init.phi(w / 2) : pitch_target(w / 2);
-        const double at = JointMap::is_yaw(w) ? joints_.phi()(w / 2) : joints_.pitch()(w / 2);
+        const double target = JointMap::is_yaw(w) ? move.phi_target()(w / 2) : pitch_target(w / 2);
+        const double angle = JointMap::is_yaw(w) ? joints_.phi()(w / 2) : joints_.pitch()(w / 2);
         std::snprintf(msg, sizeof msg,
-                      "homing failed: after %.2f s ([bus] homing_timeout%s = %.2f s) %s is at %.4f rad, %.4f rad "
+                      "%s failed: after %.2f s ([bus] homing_timeout%s = %.2f s) %s is at %.4f rad, %.4f rad "
                       "from its target %.4f rad, more than [bus] homing_tolerance = %.4f rad",
-                      move.elapsed(), bus_cfg_.homing_timeout > 0 ? "" : ", automatic", move.timeout(),
-                      joints_.map().describe(w).c_str(), at, std::abs(at - target), target, move.tolerance());
+                      phase, move.elapsed(), bus_cfg_.homing_timeout > 0 ? "" : ", automatic", move.timeout(),
+                      joints_.map().describe(w).c_str(), angle, std::abs(angle - target), target, move.tolerance());
         return fail(StopCause::kHomingFailed, "homing_failed");
       }
       st = joints_.write(u, pitch_goal);
       if (!st.ok()) {
-        faults.write(clock_.now(), h, "homing", "failed", st);
-        std::snprintf(msg, sizeof msg, "homing (t = %.3f s): the command write failed: %s", clock_.now(), st.message().c_str());
+        faults.write(clock_.now(), h, phase, "failed", st);
+        std::snprintf(msg, sizeof msg, "%s (t = %.3f s): the command write failed: %s", phase, clock_.now(),
+                      st.message().c_str());
         return fail(StopCause::kBusFault, "failed");
       }
-      if (phase == HomingMove::kArrived) break;
+      if (at == HomingMove::kArrived) return true;
     }
-    res.homing.done = true;
-    res.homing.steps = move.steps();
-    res.homing.duration = clock_.now();
-    res.homing.final_error = move.last_error();
-    return true;
   }
 
   /// The driver's counters as the safe stop left them (its own retries count), and the run's wall time.

@@ -116,6 +116,8 @@ class HomingMove {
   double elapsed() const { return steps_ * dt_; }
   /// The time limit in force [s].
   double timeout() const { return timeout_; }
+  /// The yaw targets [rad].
+  const VectorN<double>& phi_target() const { return phi_target_; }
   /// Largest joint error at begin() [rad].
   double start_error() const { return start_error_; }
   /// Largest joint error at the last step [rad].

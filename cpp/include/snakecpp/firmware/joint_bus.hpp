@@ -151,40 +151,7 @@ class JointBus {
         warnings_.push_back(buf);
       }
     }
-    for (int s = 0; s < m; ++s) {
-      const std::uint8_t id = map_.id(s);
-      const bool yaw = JointMap::is_yaw(s);
-      set(s, "Torque Enable", 0);
-      std::int32_t hw = 0;
-      check(s, bus_.read(id, "Hardware Error Status", &hw), "read Hardware Error Status");
-      if (hw != 0)
-        refuse(s, "Hardware Error Status = " + std::to_string(hw) + " (reboot the servo to clear it, then check why)");
-      set(s, "Bus Watchdog", 0);  // clears an expired watchdog (-1) left by a previous run
-      set(s, "Return Delay Time", cfg_.return_delay);
-      set(s, "Operating Mode", yaw ? xh430::kVelocityMode : xh430::kPositionMode);
-      set(s, "Velocity Limit", vel_units_);
-      if (!yaw) {
-        const int pv = cfg_.pitch_speed > 0 ? std::max(1, xh430::rad_s_to_velocity(cfg_.pitch_speed)) : 0;
-        set(s, "Profile Velocity", std::min(pv, vel_units_));
-        std::int32_t lo = 0, hi = 4095;
-        check(s, bus_.read(id, "Min Position Limit", &lo), "read Min Position Limit");
-        check(s, bus_.read(id, "Max Position Limit", &hi), "read Max Position Limit");
-        min_pos_[static_cast<std::size_t>(s)] = lo;
-        max_pos_[static_cast<std::size_t>(s)] = hi;
-      }
-      // Indirect Address 1..4 -> the goal bytes of this joint (one write of four 2-byte items).
-      const std::uint16_t goal = yaw ? xh430::kGoalVelocity : xh430::kGoalPosition;
-      std::uint8_t ia[8];
-      for (int k = 0; k < 4; ++k) put_le(ia + 2 * k, static_cast<std::uint32_t>(goal + k), 2);
-      check(s, bus_.write(id, xh430::kIndirectAddress1, ia, 8), "write Indirect Address 1..4");
-      // Indirect Address 5..10 -> what every cycle reads of this servo (kReadAddress: the health bytes first).
-      const std::uint16_t health[kReadLength] = {xh430::kBusWatchdog, xh430::kHardwareErrorStatus,
-                                                 xh430::kPresentPosition, xh430::kPresentPosition + 1,
-                                                 xh430::kPresentPosition + 2, xh430::kPresentPosition + 3};
-      std::uint8_t ib[2 * kReadLength];
-      for (int k = 0; k < kReadLength; ++k) put_le(ib + 2 * k, health[k], 2);
-      check(s, bus_.write(id, xh430::kIndirectAddress1 + 8, ib, 2 * kReadLength), "write Indirect Address 5..10");
-    }
+    for (int s = 0; s < m; ++s) configure(s);
     bus_.set_return_delay_s(cfg_.return_delay * xh430::kReturnDelayUnitS);
     // Hold the pitch joints where they are, then torque on, then arm the watchdog.
     const BusStatus rs = read_.read(bus_);
@@ -274,6 +241,50 @@ class JointBus {
     return write_.write(bus_);
   }
 
+  /// Recovery of one servo ([bus] reboot_on_error, FirmwareLoop): the Reboot instruction to slot `s`. A servo
+  /// acknowledges it, clears its hardware error and expired watchdog, turns its torque off and its RAM items back
+  /// to their defaults, then boots, hearing nothing for a while (see booted()); restart() sets it up again.
+  dynamixel::BusStatus reboot(int s) { return bus_.reboot(map_.id(s)); }
+
+  /// Whether the servo of slot `s` answers a Ping again after reboot(). One Ping, without retries: a booting
+  /// servo is silent, and the caller paces the attempts (and keeps the other servos' watchdogs fed in between).
+  bool booted(int s) {
+    const int retries = bus_.options().retries;
+    bus_.set_retries(0);
+    const bool ok = bus_.ping(map_.id(s)).ok();
+    bus_.set_retries(retries);
+    return ok;
+  }
+
+  /// After reboot() and booted(): the start-up settings of slot `s` again (the RAM items a reboot reset: Profile
+  /// Velocity, Indirect Address, Bus Watchdog), its goal held (velocity 0, or its present position), torque on,
+  /// its watchdog armed. A servo in velocity mode loses its multi-turn count in a reboot (Present Position comes
+  /// back within one turn); the turns are restored from the angle read before, so that a yaw angle beyond half a
+  /// turn of its servo's centre does not jump by 2 pi. \throws StartError naming the joint and the reason.
+  void restart(int s) {
+    using namespace dynamixel;
+    const auto i = static_cast<std::size_t>(s);
+    refusal_ = "setting up the rebooted servo failed: ";
+    try {
+      configure(s);
+    } catch (...) {
+      refusal_ = kStartRefusal;
+      throw;
+    }
+    refusal_ = kStartRefusal;
+    std::int32_t raw = 0;
+    check(s, bus_.read(map_.id(s), "Present Position", &raw), "read Present Position");
+    const std::int32_t before = raw_pos_[i];  // the last angle read, with its turns
+    turns_[i] = static_cast<std::int32_t>(std::lround(static_cast<double>(before - raw) / xh430::kPulsesPerRev)) *
+                static_cast<std::int32_t>(xh430::kPulsesPerRev);
+    raw_pos_[i] = raw + turns_[i];
+    if (JointMap::is_yaw(s)) set(s, "Goal Velocity", 0);
+    else set(s, "Goal Position", clamp_position(s, raw));
+    set(s, "Torque Enable", 1);
+    set(s, "Bus Watchdog", watchdog_units(cfg_.watchdog));
+    convert();
+  }
+
   /// Attempts per servo of each safe-stop transaction (torque off, the goal-velocity check): bounded, so a lost
   /// servo costs at most this many timeouts per step.
   static constexpr int kSafeStopAttempts = 3;
@@ -353,17 +364,55 @@ class JointBus {
   }
 
   [[noreturn]] void refuse(int s, const std::string& why) const {
-    throw StartError("start refused: " + map_.describe(s) + ": " + why);
+    throw StartError(refusal_ + map_.describe(s) + ": " + why);
   }
   void check(int s, const dynamixel::BusStatus& st, const std::string& what) const {
     if (!st.ok()) refuse(s, what + " failed: " + st.message());
     if (st.alert()) refuse(s, what + ": hardware alert (read Hardware Error Status, reboot the servo)");
   }
+  /// The settings of slot `s` that start() writes (torque off first); also what a rebooted servo needs again.
+  void configure(int s) {
+    using namespace dynamixel;
+    const std::uint8_t id = map_.id(s);
+    const bool yaw = JointMap::is_yaw(s);
+    set(s, "Torque Enable", 0);
+    std::int32_t hw = 0;
+    check(s, bus_.read(id, "Hardware Error Status", &hw), "read Hardware Error Status");
+    if (hw != 0)
+      refuse(s, "Hardware Error Status = " + std::to_string(hw) + " (reboot the servo to clear it, then check why)");
+    set(s, "Bus Watchdog", 0);  // clears an expired watchdog (-1) left by a previous run
+    set(s, "Return Delay Time", cfg_.return_delay);
+    set(s, "Operating Mode", yaw ? xh430::kVelocityMode : xh430::kPositionMode);
+    set(s, "Velocity Limit", vel_units_);
+    if (!yaw) {
+      const int pv = cfg_.pitch_speed > 0 ? std::max(1, xh430::rad_s_to_velocity(cfg_.pitch_speed)) : 0;
+      set(s, "Profile Velocity", std::min(pv, vel_units_));
+      std::int32_t lo = 0, hi = 4095;
+      check(s, bus_.read(id, "Min Position Limit", &lo), "read Min Position Limit");
+      check(s, bus_.read(id, "Max Position Limit", &hi), "read Max Position Limit");
+      min_pos_[static_cast<std::size_t>(s)] = lo;
+      max_pos_[static_cast<std::size_t>(s)] = hi;
+    }
+    // Indirect Address 1..4 -> the goal bytes of this joint (one write of four 2-byte items).
+    const std::uint16_t goal = yaw ? xh430::kGoalVelocity : xh430::kGoalPosition;
+    std::uint8_t ia[8];
+    for (int k = 0; k < 4; ++k) put_le(ia + 2 * k, static_cast<std::uint32_t>(goal + k), 2);
+    check(s, bus_.write(id, xh430::kIndirectAddress1, ia, 8), "write Indirect Address 1..4");
+    // Indirect Address 5..10 -> what every cycle reads of this servo (kReadAddress: the health bytes first).
+    const std::uint16_t health[kReadLength] = {xh430::kBusWatchdog, xh430::kHardwareErrorStatus,
+                                               xh430::kPresentPosition, xh430::kPresentPosition + 1,
+                                               xh430::kPresentPosition + 2, xh430::kPresentPosition + 3};
+    std::uint8_t ib[2 * kReadLength];
+    for (int k = 0; k < kReadLength; ++k) put_le(ib + 2 * k, health[k], 2);
+    check(s, bus_.write(id, xh430::kIndirectAddress1 + 8, ib, 2 * kReadLength), "write Indirect Address 5..10");
+  }
+
   void set(int s, const char* name, std::int64_t value) {
     check(s, bus_.write(map_.id(s), name, value), std::string("write ") + name + " = " + std::to_string(value));
   }
+  /// Present Position of slot `s` in the last group read, with the turns a reboot took from it.
   std::int32_t get_raw(int s) const {
-    return dynamixel::get_value(read_.data(static_cast<std::size_t>(s)) + 2, 4, true);
+    return dynamixel::get_value(read_.data(static_cast<std::size_t>(s)) + 2, 4, true) + turns_[static_cast<std::size_t>(s)];
   }
   std::int32_t clamp_position(int s, std::int32_t raw) const {
     return std::clamp(raw, min_pos_[static_cast<std::size_t>(s)], max_pos_[static_cast<std::size_t>(s)]);
@@ -382,6 +431,9 @@ class JointBus {
   std::vector<std::int32_t> raw_pos_;   ///< last Present Position per slot
   std::vector<std::int32_t> min_pos_;   ///< Min Position Limit per slot (pitch)
   std::vector<std::int32_t> max_pos_;   ///< Max Position Limit per slot (pitch)
+  std::vector<std::int32_t> turns_ = std::vector<std::int32_t>(static_cast<std::size_t>(map_.joints()), 0);  ///< whole turns lost in reboots, per slot [pulses]
+  static constexpr const char* kStartRefusal = "start refused: ";
+  const char* refusal_ = kStartRefusal; ///< how a refusal's message begins
   std::vector<const dynamixel::ServoModel*> models_ = std::vector<const dynamixel::ServoModel*>(
       static_cast<std::size_t>(map_.joints()), nullptr);  ///< per slot, from the Ping at start
   std::vector<std::string> warnings_;   ///< start()'s warnings

@@ -23,6 +23,7 @@
 #include <time.h>
 
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 
 #include "snakecpp/dynamixel/emulator.hpp"
@@ -34,7 +35,10 @@ class LoopClock {
  public:
   virtual ~LoopClock() = default;
   /// Starts the clock: deadline(0) is now.
-  virtual void start() = 0;
+  void start() { resume(0.0); }
+  /// Sets the clock so that now() is `t`: after a pause (the recovery of a rebooted servo), the cycles go on from
+  /// where they stopped, with their deadlines k dt shifted by the pause.
+  virtual void resume(double t) = 0;
   /// Waits until deadline(k); returns the wake-up lateness [s] (0 in virtual time). Returns early if `*stop`.
   virtual double wait(int k, const volatile std::sig_atomic_t* stop) = 0;
   /// The loop time now [s] (0 at start).
@@ -64,8 +68,12 @@ class RealTimeClock final : public LoopClock {
   /// A clock of period `dt` [s] that sleeps until `spin` seconds before each deadline and spins on the clock
   /// for the rest (0: sleep to the deadline itself).
   explicit RealTimeClock(double dt, double spin = 0.0) : LoopClock(dt), spin_ns_(static_cast<long long>(spin * 1e9 + 0.5)) {}
-  void start() override {
-    clock_gettime(CLOCK_MONOTONIC, &t0_);
+  void resume(double t) override {
+    timespec now_ts{};
+    clock_gettime(CLOCK_MONOTONIC, &now_ts);
+    long long ns = static_cast<long long>(now_ts.tv_sec) * 1000000000LL + now_ts.tv_nsec - std::llround(t * 1e9);
+    t0_.tv_sec = static_cast<time_t>(ns / 1000000000LL);
+    t0_.tv_nsec = static_cast<long>(ns % 1000000000LL);
     t0s_ = static_cast<double>(t0_.tv_sec) + 1e-9 * static_cast<double>(t0_.tv_nsec);
   }
   double wait(int k, const volatile std::sig_atomic_t* stop) override {
@@ -112,7 +120,7 @@ class VirtualClock final : public LoopClock {
  public:
   /// A clock of period `dt` driving `emu` (which must have virtual_time = true).
   VirtualClock(double dt, dynamixel::Emulator& emu) : LoopClock(dt), emu_(emu) {}
-  void start() override { t0_ = emu_.time(); }
+  void resume(double t) override { t0_ = emu_.time() - t; }
   double wait(int k, const volatile std::sig_atomic_t* stop) override {
     if (stop && *stop) return 0.0;
     const double target = t0_ + deadline(k);

@@ -103,6 +103,10 @@ class NatNetPoseSource final : public HeadPoseSource {
     offset_ = firmware::monotonic_now() - now;
     take();
   }
+  void resume(double now) override {
+    offset_ = firmware::monotonic_now() - now;
+    take();
+  }
   void observe_joints(const VectorN<double>&, double) override { take(); }
   void commanded(const Grounded&) override {}
   const PoseSample& latest() const override { return sample_; }

@@ -41,6 +41,9 @@ class HeadPoseSource {
   virtual bool wait_ready(double /*timeout_s*/, const volatile std::sig_atomic_t* /*stop*/) { return true; }
   /// Called once before the first cycle with the measured yaw angles and the loop time.
   virtual void start(const VectorN<double>& phi, double now) = 0;
+  /// Called when the loop clock resumes at `now` after a pause (the recovery of a rebooted servo): a mocap client
+  /// ties its arrival times to the loop clock again; a simulated source, which lives on the loop clock, ignores it.
+  virtual void resume(double /*now*/) {}
   /// Called every cycle with the yaw angles just read and the loop time; a simulated source moves its robot
   /// here, a mocap client ignores it.
   virtual void observe_joints(const VectorN<double>& phi, double now) = 0;

@@ -236,6 +236,7 @@ class UdpPoseSource final : public HeadPoseSource {
     return have_;
   }
   void start(const VectorN<double>&, double now) override { offset_ = firmware::monotonic_now() - now; take(); }
+  void resume(double now) override { offset_ = firmware::monotonic_now() - now; take(); }
   void observe_joints(const VectorN<double>&, double) override { take(); }
   void commanded(const Grounded&) override {}
   const PoseSample& latest() const override { return snapshot_; }
