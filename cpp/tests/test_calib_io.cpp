@@ -1,5 +1,5 @@
 // Calibration inputs: the Motive CSV parser, the joint log parser, the [mocap] / [calibration] config and the
-// errors for bad files (each must name the problem).
+// errors for bad files (each must name the problem); the writers of `snake-bringup record`, read back by the parsers.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,6 +8,8 @@
 #include <string>
 
 #include "snakecpp/calib/calibration.hpp"
+#include "snakecpp/calib/joint_log_writer.hpp"
+#include "snakecpp/calib/motive_csv_writer.hpp"
 #include "test_calib_synth.hpp"
 
 namespace {
@@ -226,6 +228,117 @@ TEST(CalibConfig, ParsesSectionsRejectsUnknownKeysAndReadsItsOwnOutput) {
   EXPECT_DOUBLE_EQ(again.link_length, 0.07);
   EXPECT_DOUBLE_EQ(again.yaw_offsets[3], 0.04);
   EXPECT_DOUBLE_EQ(again.head_body[0], -0.03);
+}
+
+
+// ---- the writers of snake-bringup record: what they write, the readers read back -----------------------------------
+
+TEST(CalibWriters, MotiveTakeRoundTripsThroughTheReaderWithUntrackedFrames) {
+  std::ostringstream out;
+  MotiveCsvWriter w(out, {"snake_head", 3}, {"snake_tail", 7});
+  // Level bodies at known floor poses in Motive's Y-up frame; frame 2 has the head untracked, frame 3 the tail,
+  // frame 4 both; frame 6 is missing (a gap in the stream's numbering).
+  const double yaws[] = {0.3, -2.9, 1.2, 0.0, 3.1, -0.7, 2.2};
+  std::vector<mocap::FloorPose> heads, tails;
+  int written = 0;
+  for (int k = 0; k < 7; ++k) {
+    if (k == 6) continue;
+    const mocap::FloorPose h{0.5 + 0.01 * k, -0.25 + 0.002 * k, yaws[k]};
+    const mocap::FloorPose t{-1.1 + 0.003 * k, 2.4 - 0.01 * k, -yaws[k] / 2};
+    heads.push_back(h);
+    tails.push_back(t);
+    const mocap::MotivePose mh = mocap::motive_pose(h, 0.07, "y"), mt = mocap::motive_pose(t, 0.05, "y");
+    ASSERT_TRUE(w.frame(k, 0.0123 + k / 120.0, (k == 2 || k == 4) ? nullptr : &mh, (k == 3 || k == 4) ? nullptr : &mt));
+    ++written;
+  }
+  // What the writer refuses: a time that does not increase as written, a non-finite time or pose.
+  const mocap::MotivePose ok = mocap::motive_pose({0, 0, 0}, 0.05, "y");
+  mocap::MotivePose bad = ok;
+  bad.position[1] = NAN;
+  EXPECT_FALSE(w.frame(9, 0.0123 + 5 / 120.0, &ok, &ok));
+  EXPECT_FALSE(w.frame(9, 0.0123 + 5 / 120.0 + 4e-7, &ok, &ok));  // the same microsecond
+  EXPECT_FALSE(w.frame(9, NAN, &ok, &ok));
+  EXPECT_FALSE(w.frame(9, 1.0, &bad, &ok));
+  EXPECT_EQ(w.rows(), written);
+
+  const std::string text = out.str();
+  EXPECT_EQ(text.rfind("Format Version,1.25,", 0), 0u);
+  MocapConfig mc;
+  mc.head_body = "snake_head";
+  mc.tail_body = "snake_tail";
+  const MotiveTake take = parse_take(text, mc);
+  EXPECT_EQ(take.format_version, "1.25");
+  EXPECT_EQ(take.length_units, "Meters");
+  EXPECT_EQ(take.rigid_bodies, (std::vector<std::string>{"snake_head", "snake_tail"}));
+  ASSERT_EQ(take.time.size(), 6u);
+  ASSERT_EQ(take.head.valid.size(), 6u);
+  for (std::size_t r = 0; r < 6; ++r) {
+    const int k = static_cast<int>(r);  // rows 0..5 are frames 0..5
+    EXPECT_NEAR(take.time[r], 0.0123 + k / 120.0, 6e-7) << r;
+    EXPECT_EQ(take.head.valid[r], (k == 2 || k == 4) ? 0 : 1) << r;
+    EXPECT_EQ(take.tail.valid[r], (k == 3 || k == 4) ? 0 : 1) << r;
+    if (take.head.valid[r]) {
+      EXPECT_NEAR(take.head.x[r], heads[r].x, 6e-7);
+      EXPECT_NEAR(take.head.y[r], heads[r].y, 6e-7);
+      EXPECT_NEAR(std::remainder(take.head.yaw[r] - heads[r].yaw, 2 * kPi<double>), 0.0, 1e-8);
+    } else {
+      EXPECT_TRUE(std::isnan(take.head.x[r]));
+    }
+    if (take.tail.valid[r]) {
+      EXPECT_NEAR(take.tail.x[r], tails[r].x, 6e-7);
+      EXPECT_NEAR(take.tail.y[r], tails[r].y, 6e-7);
+      EXPECT_NEAR(std::remainder(take.tail.yaw[r] - tails[r].yaw, 2 * kPi<double>), 0.0, 1e-8);
+    }
+  }
+  // The Frame column keeps the stream's numbering (a gap stays a gap); the untracked rows have 7 blank cells.
+  EXPECT_NE(text.find("\n5,"), std::string::npos);
+  EXPECT_EQ(text.find("\n6,"), std::string::npos);
+  EXPECT_NE(text.find("\n4,0.045633,,,,,,,,,,,,,,\n"), std::string::npos) << text;
+}
+
+TEST(CalibWriters, MotiveTakeOfAZUpStreamReadsWithUpAxisZ) {
+  std::ostringstream out;
+  MotiveCsvWriter w(out, {"head", 1}, {"tail", 2});
+  const mocap::FloorPose h{0.2, 0.3, 0.4}, t{-0.2, -0.3, -1.4};
+  const mocap::MotivePose mh = mocap::motive_pose(h, 0.05, "z"), mt = mocap::motive_pose(t, 0.05, "z");
+  ASSERT_TRUE(w.frame(0, 0.5, &mh, &mt));
+  MocapConfig mc;
+  mc.up_axis = "z";
+  const MotiveTake take = parse_take(out.str(), mc);
+  ASSERT_EQ(take.time.size(), 1u);
+  EXPECT_NEAR(take.head.x[0], 0.2, 1e-9);
+  EXPECT_NEAR(take.head.y[0], 0.3, 1e-9);
+  EXPECT_NEAR(take.head.yaw[0], 0.4, 1e-8);
+  EXPECT_NEAR(take.tail.yaw[0], -1.4, 1e-8);
+}
+
+TEST(CalibWriters, JointLogRoundTripsThroughTheReader) {
+  const int n = 3, joints = 2 * n - 1;
+  std::ostringstream out;
+  JointLogWriter w(out, joints);
+  std::vector<std::vector<double>> rows;
+  for (int k = 0; k < 4; ++k) {
+    std::vector<double> q(joints);
+    for (int s = 0; s < joints; ++s) q[s] = 0.1 * (s + 1) * std::sin(0.7 * k + s) - (s % 2 ? 0.0 : 0.05);
+    rows.push_back(q);
+    ASSERT_TRUE(w.row(0.02 * k + 0.0031, q));
+  }
+  EXPECT_FALSE(w.row(0.02 * 3 + 0.0031, rows[0]));  // time does not increase
+  EXPECT_FALSE(w.row(1.0, std::vector<double>(joints, NAN)));
+  EXPECT_THROW(w.row(2.0, std::vector<double>(joints + 1, 0.0)), std::invalid_argument);
+  EXPECT_EQ(w.rows(), 4);
+  const std::string text = out.str();
+  EXPECT_EQ(text.substr(0, text.find('\n')), "t,joint_1,joint_2,joint_3,joint_4,joint_5");
+  const JointLog log = parse_log(text, n);
+  EXPECT_EQ(log.layout, "joint");
+  EXPECT_EQ(log.skipped, 0);
+  ASSERT_EQ(log.t.size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(log.t[k], 0.02 * k + 0.0031, 1e-9);
+    for (int i = 0; i < n; ++i) EXPECT_NEAR(log.yaw[k][i], rows[k][2 * i], 1e-9) << k << " " << i;  // odd = yaw
+    const double pmax = std::max(std::abs(rows[k][1]), std::abs(rows[k][3]));
+    EXPECT_NEAR(log.max_abs_pitch[k], pmax, 1e-9);
+  }
 }
 
 }  // namespace
