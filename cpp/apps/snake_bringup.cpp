@@ -1,11 +1,12 @@
 // snake-bringup: the bring-up of a new robot's servo bus (issue 15): find the servos, give them IDs and a rate, check
-// each joint's sense and zero by hand, jog one joint.
+// each joint's sense and zero by hand, jog one joint, record a calibration take.
 //
 //   snake-bringup scan --port DEV [--baud B]... [--first ID --last ID] [--json]
 //   snake-bringup set-id --port DEV --baud B --id OLD --new-id NEW
 //   snake-bringup set-baud --port DEV --baud B --id ID --new-baud NB
 //   snake-bringup watch --config X.toml [--port DEV] [--baud B] [--rate HZ] [--count N] [--write-offsets]
 //   snake-bringup jog --config X.toml [--port DEV] [--baud B] --joint J --speed RAD_S [--duration S]
+//   snake-bringup record --config X.toml --out DIR --duration S [--joint-rate HZ] [--port DEV] [--baud B]
 //
 // The logic is in cpp/include/snakecpp/bringup/; the exit statuses are BringupExit's (docs/cli.md).
 #include <signal.h>
@@ -30,6 +31,7 @@
 #include "snakecpp/bringup/joint_jog.hpp"
 #include "snakecpp/bringup/joint_watch.hpp"
 #include "snakecpp/bringup/servo_scan.hpp"
+#include "snakecpp/bringup/take_recorder.hpp"
 #include "snakecpp/bringup/terminal_keys.hpp"
 #include "snakecpp/dynamixel/driver.hpp"
 #include "snakecpp/firmware/joint_bus.hpp"
@@ -50,22 +52,28 @@ const char* kUsage =
     "       snake-bringup set-baud --port DEV --baud B --id ID --new-baud NB\n"
     "       snake-bringup watch --config X.toml [--port DEV] [--baud B] [--rate HZ] [--count N] [--write-offsets]\n"
     "       snake-bringup jog --config X.toml [--port DEV] [--baud B] --joint J --speed RAD_S [--duration S]\n"
-    "  --port DEV        serial device (watch, jog: default [bus] port)\n"
+    "       snake-bringup record --config X.toml --out DIR --duration S [--joint-rate HZ] [--port DEV] [--baud B]\n"
+    "  --port DEV        serial device (watch, jog, record: default [bus] port)\n"
     "  --baud B          9600 57600 115200 1000000 2000000 3000000 4000000 4500000 (scan: repeatable, default all;\n"
-    "                    watch, jog: default [bus] baud)\n"
+    "                    watch, jog, record: default [bus] baud)\n"
     "  --first/--last    scan: Ping each ID of this range (0..252) instead of one broadcast Ping per rate\n"
     "  --json            scan: one JSON document on stdout instead of one line per servo\n"
     "  --id, --new-id    servo IDs 0..252; set-id refuses a NEW that already answers\n"
     "  --new-baud NB     set-baud: the new rate; refused if a servo with this ID already answers at NB\n"
-    "  --latency-allowance S  added to every reply timeout [s], 0..1 (default 0.02; watch, jog: [bus] latency_allowance)\n"
-    "  --config X.toml   watch, jog: the robot's config ([bus] ids, direction, zero_offset, limits)\n"
+    "  --latency-allowance S  added to every reply timeout [s], 0..1 (default 0.02; watch, jog, record: [bus] latency_allowance)\n"
+    "  --config X.toml   watch, jog, record: the robot's config ([bus] ids, direction, zero_offset, limits; record:\n"
+    "                    [mocap] server, ports, head_body, tail_body)\n"
     "  --rate HZ         watch: lines per second, 0 < HZ <= 100 (default 5)\n"
     "  --count N         watch: stop after N lines (default 0: until q, Enter, SIGINT)\n"
     "  --write-offsets   watch: at the end, ask to confirm the robot lies straight, then write [bus] zero_offset\n"
     "  --joint J         jog: joint 1..2n-1 (1 = phi_0 at the head, even joints pitch)\n"
     "  --speed RAD_S     jog: joint speed, signed, 0 < |RAD_S| <= [bus] velocity_limit and the model's no-load speed\n"
-    "  --duration S      jog: stop after S seconds, 0 < S <= 600 (default 5); space or q stops at once\n"
+    "  --duration S      jog: stop after S seconds, 0 < S <= 600 (default 5); space or q stops at once;\n"
+    "                    record: required, 0 < S <= 3600; q or Enter ends it early\n"
+    "  --out DIR         record: writes DIR/take.csv (Motive CSV) and DIR/joints.csv (never overwritten)\n"
+    "  --joint-rate HZ   record: Sync Reads of the joints per second, 1 <= HZ <= 200 (default 50)\n"
     "Exit status: 0 done; 2 usage or config; 3 refused (nothing written); 4 bus fault; 5 scan found no servo;\n"
+    "6 record: the NatNet stream did not start;\n"
     "130 SIGINT, 143 SIGTERM.\n";
 
 [[noreturn]] void usage_error(const std::string& msg) {
@@ -78,7 +86,8 @@ struct Args {
   std::string command, port, config;
   std::vector<int> bauds;
   int first = -1, last = -1, id = -1, new_id = -1, new_baud = 0, count = 0, joint = 0;
-  double latency = -1, rate = 5, speed = NAN, duration = 5;
+  double latency = -1, rate = 5, speed = NAN, duration = 5, joint_rate = 50;
+  std::string out;
   bool json = false, write_offsets = false;
   std::set<std::string> given;
 };
@@ -116,9 +125,10 @@ Args parse(int argc, char** argv) {
       {"set-baud", {"--port", "--baud", "--id", "--new-baud", "--latency-allowance"}},
       {"watch", {"--config", "--port", "--baud", "--rate", "--count", "--write-offsets", "--latency-allowance"}},
       {"jog", {"--config", "--port", "--baud", "--joint", "--speed", "--duration", "--latency-allowance"}},
+      {"record", {"--config", "--port", "--baud", "--out", "--duration", "--joint-rate", "--latency-allowance"}},
   };
   const auto flags = allowed.find(a.command);
-  if (flags == allowed.end()) usage_error("unknown subcommand '" + a.command + "': need scan, set-id, set-baud, watch or jog");
+  if (flags == allowed.end()) usage_error("unknown subcommand '" + a.command + "': need scan, set-id, set-baud, watch, jog or record");
   for (int i = 2; i < argc; ++i) {
     const std::string f = argv[i];
     if (f == "-h" || f == "--help") {
@@ -135,6 +145,7 @@ Args parse(int argc, char** argv) {
     if (i + 1 >= argc) usage_error(f + " needs a value");
     const std::string v = argv[++i];
     if (f == "--port") a.port = v;
+    else if (f == "--out") a.out = v;
     else if (f == "--config") a.config = v;
     else if (f == "--baud") a.bauds.push_back(parse_baud(f, v));
     else if (f == "--new-baud") a.new_baud = parse_baud(f, v);
@@ -151,8 +162,16 @@ Args parse(int argc, char** argv) {
       a.rate = parse_number(f, v, "0 < HZ <= 100");
       if (!(a.rate > 0 && a.rate <= 100)) usage_error(f + " " + v + " is out of range: need 0 < HZ <= 100");
     } else if (f == "--duration") {
-      a.duration = parse_number(f, v, "0 < S <= 600");
-      if (!(a.duration > 0 && a.duration <= 600)) usage_error(f + " " + v + " is out of range: need 0 < S <= 600");
+      const double hi = a.command == "record" ? bringup::RecordLimits::kMaxDuration : 600;
+      const std::string range = "0 < S <= " + std::to_string(static_cast<int>(hi));
+      a.duration = parse_number(f, v, range);
+      if (!(a.duration > 0 && a.duration <= hi)) usage_error(f + " " + v + " is out of range: need " + range);
+    } else if (f == "--joint-rate") {
+      const std::string range = std::to_string(static_cast<int>(bringup::RecordLimits::kMinJointRate)) + " <= HZ <= " +
+                                std::to_string(static_cast<int>(bringup::RecordLimits::kMaxJointRate));
+      a.joint_rate = parse_number(f, v, range);
+      if (!(a.joint_rate >= bringup::RecordLimits::kMinJointRate && a.joint_rate <= bringup::RecordLimits::kMaxJointRate))
+        usage_error(f + " " + v + " is out of range: need " + range);
     } else if (f == "--speed") {
       a.speed = parse_number(f, v, "0 < |RAD_S|");
     }
@@ -164,7 +183,8 @@ Args parse(int argc, char** argv) {
   if (a.command == "set-id" || a.command == "set-baud") require("--baud"), require("--id");
   if (a.command == "set-id") require("--new-id");
   if (a.command == "set-baud") require("--new-baud");
-  if (a.command == "watch" || a.command == "jog") require("--config");
+  if (a.command == "watch" || a.command == "jog" || a.command == "record") require("--config");
+  if (a.command == "record") require("--out"), require("--duration");
   if (a.command == "jog") require("--joint"), require("--speed");
   if (a.given.count("--first") != a.given.count("--last")) usage_error("--first and --last go together");
   if (a.first > a.last) usage_error("--first " + std::to_string(a.first) + " --last " + std::to_string(a.last) +
@@ -238,7 +258,7 @@ int set_baud(const Args& a) {
   return 0;
 }
 
-/// The config of watch and jog, with --port / --baud / --latency-allowance applied. \throws config errors.
+/// The config of watch, jog and record, with --port / --baud / --latency-allowance applied. \throws config errors.
 config::Config robot_config(const Args& a) {
   if (!std::filesystem::exists(a.config)) throw std::invalid_argument("--config: file not found: " + a.config);
   config::Config cfg = config::load_file(a.config);
@@ -350,10 +370,69 @@ int jog(const Args& a, const config::Config& cfg) {
   return 0;
 }
 
+int record(const Args& a, const config::Config& cfg) {
+  namespace fs = std::filesystem;
+  for (const char* f : {"take.csv", "joints.csv"})  // before the bus: a recording is never overwritten
+    if (fs::exists(fs::path(a.out) / f))
+      usage_error("--out " + a.out + ": " + (fs::path(a.out) / f).string() +
+                  " exists; a recording is never overwritten (choose another --out or remove it)");
+  const firmware::JointMap map(cfg.robot.n, cfg.bus);
+  dynamixel::Bus bus;
+  open_bus(bus, cfg.bus.port, firmware::bus_options(cfg.bus));
+  bringup::TakeRecorder rec(bus, map, cfg.bus.fast_read, cfg.mocap);
+  rec.start(&g_signal);
+  rec.open(a.out);
+  bringup::RecordStop why = bringup::RecordStop::kDuration;
+  {
+    bringup::TerminalKeys keys;
+    std::cerr << "snake-bringup: torque off on " << map.joints() << " servos; recording " << a.duration << " s of NatNet "
+              << "frames (\"" << cfg.mocap.head_body << "\", \"" << cfg.mocap.tail_body << "\" from " << cfg.mocap.server
+              << ") and joint readings at " << a.joint_rate << " Hz into " << a.out
+              << (keys.active() ? " (q or Enter: stop)" : "") << "\n";
+    long last_frames = 0;
+    why = rec.run(
+        a.duration, a.joint_rate,
+        [&](bringup::RecordStop& w) {
+          const int k = keys.poll();
+          if (k == 'q' || k == 'Q' || k == '\n' || k == '\r') w = bringup::RecordStop::kKey;
+          else if (g_signal) w = bringup::RecordStop::kSignal;
+          else return false;
+          return true;
+        },
+        [&](const bringup::RecordCounts& c) {
+          std::cerr << "snake-bringup: " << bringup::describe_counts(c)
+                    << (c.frames == last_frames ? "  (no frame in the last second)" : "") << "\n";
+          last_frames = c.frames;
+        });
+  }
+  const bringup::RecordCounts c = rec.counts();
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "snake-bringup: recorded %.1f s (%s): %s %ld frames (%.1f Hz; head untracked %ld, tail untracked %ld, "
+                "dropped %ld; pose latency mean %.1f ms, max %.1f ms), %s %ld rows (%.1f Hz; failed reads %ld, late %ld)\n",
+                c.elapsed, bringup::record_stop_name(why), rec.take_path().c_str(), c.frames,
+                c.elapsed > 0 ? c.frames / c.elapsed : 0.0, c.head_untracked, c.tail_untracked, c.dropped,
+                1e3 * c.latency_mean, 1e3 * c.latency_max, rec.joints_path().c_str(), c.joint_rows,
+                c.elapsed > 0 ? c.joint_rows / c.elapsed : 0.0, c.failed_reads, c.late_reads);
+  std::cerr << buf;
+  if (c.unstamped > 0)
+    std::cerr << "snake-bringup: warning: " << c.unstamped << " frames had no server stamps and are timed at their "
+              << "arrival, late by the stream's latency\n";
+  if (c.frames == 0 || c.head_untracked == c.frames || c.tail_untracked == c.frames)
+    std::cerr << "snake-bringup: warning: " << (c.frames == 0 ? "no frame was recorded"
+                                                : c.head_untracked == c.frames ? "the head body was never tracked"
+                                                                               : "the tail body was never tracked")
+              << ": snakecpp calibrate cannot use this take\n";
+  std::cout << "snakecpp calibrate --config " << a.config << " --mocap " << rec.take_path() << " --joints "
+            << rec.joints_path() << " --out " << (fs::path(a.out) / "calib.toml").string() << std::endl;
+  if (why == bringup::RecordStop::kSignal) return signal_exit();
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) usage_error("a subcommand is required: scan, set-id, set-baud, watch or jog");
+  if (argc < 2) usage_error("a subcommand is required: scan, set-id, set-baud, watch, jog or record");
   if (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help") {
     std::cout << kUsage;
     return 0;
@@ -376,6 +455,7 @@ int main(int argc, char** argv) {
       return bringup::exit_status(BringupExit::kUsage);
     }
     if (a.command == "watch") return watch(a, cfg);
+    if (a.command == "record") return record(a, cfg);
     return jog(a, cfg);
   } catch (const BringupError& e) {
     std::cerr << "snake-bringup: error: " << e.what() << "\n";

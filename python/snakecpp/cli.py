@@ -9,6 +9,7 @@
     snakecpp natnet-serve --from FILE [--rate HZ] ...   (snakecpp.natnet_serve: the NatNet stream emulator)
     snakecpp hil CONFIG.toml --out DIR [--seed N] [--duration S] [--real-time]   (snakecpp.hil)
     snakecpp bringup scan|set-id|set-baud|watch|jog ...   (the snake-bringup program: a new robot's servo bus)
+    snakecpp record --config CONFIG.toml --out DIR --duration S   (snake-bringup record: a calibration take)
 """
 from __future__ import annotations
 
@@ -78,6 +79,9 @@ def build_parser() -> argparse.ArgumentParser:
     natnet_serve.add_parser(sub)
     sub.add_parser("bringup", add_help=False,
                    help="bring up a new robot's servo bus: scan, set-id, set-baud, watch, jog (docs/cli.md)")
+    sub.add_parser("record", add_help=False,
+                   help="record a calibration take: NatNet poses and joint readings on one clock "
+                        "(snake-bringup record; docs/calibration.md)")
 
     s = sub.add_parser("hil", help="run snake-controller on a MuJoCo robot: servos on a pty, the pose over NatNet",
                        description="Hardware in the loop (docs/hil.md): the unchanged snake-controller binary drives "
@@ -95,7 +99,7 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _run_bringup(program_args: list[str]) -> int:
+def _run_bringup(program_args: list[str], command: str = "bringup") -> int:
     """Replaces this process with ``snake-bringup PROGRAM_ARGS`` (installed with the package): its exit code and
     signals, and its terminal for the e-stop key of ``jog``, are the command's."""
     import os
@@ -105,7 +109,7 @@ def _run_bringup(program_args: list[str]) -> int:
     try:
         exe = program("snake-bringup")
     except FileNotFoundError as e:
-        print(f"snakecpp bringup: error: {e}", file=sys.stderr)
+        print(f"snakecpp {command}: error: {e}", file=sys.stderr)
         return 2
     os.execv(exe, [exe, *program_args])
     return 0  # not reached
@@ -119,6 +123,8 @@ def main(argv: list[str] | None = None) -> int:
         return natnet_serve.run(argv[1:])
     if argv[:1] == ["bringup"]:  # the same: every subcommand and option is snake-bringup's
         return _run_bringup(argv[1:])
+    if argv[:1] == ["record"]:  # `snake-bringup record`: the C++ recorder, every option its own
+        return _run_bringup(["record", *argv[1:]], "record")
     args = build_parser().parse_args(argv)
     try:
         if args.command == "simulate":

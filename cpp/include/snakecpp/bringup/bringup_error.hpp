@@ -26,6 +26,7 @@ enum class BringupExit : int {
   kRefused = 3,       ///< a check before any write failed (no such servo, duplicate ID, unknown model, speed limit)
   kBusFault = 4,      ///< a write was not acknowledged, a verification failed, or a read failed while running
   kNothingFound = 5,  ///< scan: no servo answered at any rate tried
+  kNoStream = 6,      ///< record: the NatNet stream did not start (no server, no such rigid body, no frame)
   kSigint = 130,      ///< SIGINT (after the stop)
   kSigterm = 143,     ///< SIGTERM (after the stop)
 };

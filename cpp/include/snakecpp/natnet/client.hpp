@@ -12,6 +12,7 @@
 ///     if (!c.connect(2.0, &stop, why)) ...  // server info and model definitions; `why` says what is missing
 ///     ClientSnapshot s;
 ///     c.snapshot(s);                        // newest frame: poses of both bodies, latency, counters
+///     c.observe_frames([](const FrameEvent& e) { ... });  // before connect: every in-order frame, tracked or not
 ///
 /// Unicast (Motive's "Unicast" transmission): the client sends kConnect from its command socket, and the server
 /// sends the server info, the model definitions and every frame back to that socket for as long as the client
@@ -23,6 +24,10 @@
 /// (a repeated or older frame is out of order, a jump is a gap of that many frames); each body is present and
 /// tracking-valid, its values finite, its quaternion of unit norm within 0.01. Only then does the frame replace
 /// the newest one. The loop's `snapshot` copies it under a short lock: no allocation, no syscall.
+///
+/// A recorder needs every frame, not the newest: `observe_frames` hands each in-order frame that parsed, with each
+/// body's pose and whether it is usable, to a callback on the receive thread (bringup/take_recorder.hpp). The
+/// controller sets none.
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -35,6 +40,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -75,6 +81,15 @@ struct ClientSnapshot {
   std::size_t untracked = 0;      ///< a body missing, not tracking-valid, or not a finite unit pose
   std::size_t gaps = 0;           ///< frames skipped by the server's numbering (a jump of 3 counts 2)
   char last_reject[160] = "";     ///< why the last packet or frame was not used
+};
+
+/// One in-order frame as it arrived, for observe_frames (tracked or not).
+struct FrameEvent {
+  std::int32_t frame = 0;      ///< its frame number
+  double arrival = 0;          ///< its arrival on the monotonic clock [s]
+  double latency = 0;          ///< camera mid-exposure to transmit [s]; NaN when the server gives no stamps
+  RigidBodyPose body[2];       ///< the two bodies, in Motive's frame (as streamed; meaningful where tracked)
+  bool tracked[2] = {false, false};  ///< present, tracking-valid, finite, of unit quaternion: the snapshot's test
 };
 
 /// See the file comment.
@@ -193,6 +208,11 @@ class Client {
              sizeof server_);
   }
 
+  /// Calls `f` on the receive thread for every frame that parsed and is in order (whether or not its bodies are
+  /// tracked), after the counters and the newest frame were updated. Set it before connect(); `f` must not block
+  /// for long (the socket buffers about a second of frames).
+  void observe_frames(std::function<void(const FrameEvent&)> f) { observer_ = std::move(f); }
+
   /// Copies the newest frame and the counters (a short lock; no allocation).
   void snapshot(ClientSnapshot& s) const {
     std::lock_guard<std::mutex> lock(m_);
@@ -279,22 +299,36 @@ class Client {
     const bool had = have_frame_;
     last_frame_ = frame_.frame;
     have_frame_ = true;
-    std::lock_guard<std::mutex> lock(m_);
-    if (had && frame_.frame > previous + 1) newest_.gaps += static_cast<std::size_t>(frame_.frame - previous - 1);
-    if (!usable(b0) || !usable(b1)) {
-      ++newest_.untracked;
-      std::snprintf(newest_.last_reject, sizeof newest_.last_reject,
-                    "frame %ld not used: rigid body \"%s\" is not tracked (missing, tracking-invalid or not a unit pose)",
-                    static_cast<long>(frame_.frame), usable(b0) ? o_.bodies[1].c_str() : o_.bodies[0].c_str());
-      return;
+    const bool ok0 = usable(b0), ok1 = usable(b1);
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      if (had && frame_.frame > previous + 1) newest_.gaps += static_cast<std::size_t>(frame_.frame - previous - 1);
+      if (!ok0 || !ok1) {
+        ++newest_.untracked;
+        std::snprintf(newest_.last_reject, sizeof newest_.last_reject,
+                      "frame %ld not used: rigid body \"%s\" is not tracked (missing, tracking-invalid or not a unit pose)",
+                      static_cast<long>(frame_.frame), ok0 ? o_.bodies[1].c_str() : o_.bodies[0].c_str());
+      } else {
+        ++newest_.accepted;
+        newest_.valid = true;
+        newest_.body[0] = *b0;
+        newest_.body[1] = *b1;
+        newest_.frame = frame_.frame;
+        newest_.arrival = t;
+        newest_.latency = frame_.latency(info_.clock_frequency);
+      }
     }
-    ++newest_.accepted;
-    newest_.valid = true;
-    newest_.body[0] = *b0;
-    newest_.body[1] = *b1;
-    newest_.frame = frame_.frame;
-    newest_.arrival = t;
-    newest_.latency = frame_.latency(info_.clock_frequency);
+    if (observer_) {
+      FrameEvent e;
+      e.frame = frame_.frame;
+      e.arrival = t;
+      e.latency = frame_.latency(info_.clock_frequency);
+      if (b0) e.body[0] = *b0;
+      if (b1) e.body[1] = *b1;
+      e.tracked[0] = ok0;
+      e.tracked[1] = ok1;
+      observer_(e);
+    }
   }
 
   void receive() {
@@ -332,6 +366,7 @@ class Client {
   bool have_frame_ = false;
   mutable std::mutex m_;                  ///< guards newest_
   ClientSnapshot newest_;
+  std::function<void(const FrameEvent&)> observer_;  ///< observe_frames' callback (receive thread)
 };
 
 }  // namespace snakecpp::natnet
