@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <mutex>
 #include <random>
 #include <string>
 #include <vector>
@@ -487,6 +488,48 @@ TEST(Client, CountsUntrackedFramesWithoutUsingThem) {
   EXPECT_FALSE(snap.valid);
   EXPECT_EQ(snap.accepted, 0u);
   EXPECT_NE(std::string(snap.last_reject).find("\"head\" is not tracked"), std::string::npos) << snap.last_reject;
+}
+
+TEST(Client, ObservesEveryInOrderFrameTrackedOrNot) {
+  for (const bool tracked : {true, false}) {
+    ServerThread s(local_server(Version{4, 1}), tracked);
+    ClientOptions o;
+    o.command_port = s.server.command_port();
+    Client c(o);
+    std::mutex m;
+    std::vector<FrameEvent> seen;
+    c.observe_frames([&](const FrameEvent& e) {
+      std::lock_guard<std::mutex> lock(m);
+      seen.push_back(e);
+    });
+    std::string why;
+    ASSERT_TRUE(c.connect(2.0, nullptr, why)) << why;
+    const double t_end = snakecpp::firmware::monotonic_now() + 2.0;
+    std::size_t count = 0;
+    while (snakecpp::firmware::monotonic_now() < t_end && count < 20) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      std::lock_guard<std::mutex> lock(m);
+      count = seen.size();
+    }
+    ClientSnapshot snap;
+    c.snapshot(snap);
+    std::lock_guard<std::mutex> lock(m);
+    ASSERT_GE(seen.size(), 20u);
+    for (std::size_t k = 0; k < seen.size(); ++k) {
+      const FrameEvent& e = seen[k];
+      EXPECT_EQ(e.tracked[0], tracked);
+      EXPECT_EQ(e.tracked[1], tracked);
+      EXPECT_NEAR(e.latency, 0.002, 1e-6);
+      EXPECT_FLOAT_EQ(e.body[0].position[0], 0.001f * static_cast<float>(e.frame));
+      if (k > 0) {
+        EXPECT_GT(e.frame, seen[k - 1].frame);
+        EXPECT_GE(e.arrival, seen[k - 1].arrival);
+      }
+    }
+    // Every frame the snapshot counted was observed, but for one whose callback may still wait for this lock (the
+    // callback runs after the counters, on the receive thread).
+    EXPECT_GE(seen.size() + 1, (tracked ? snap.accepted : snap.untracked));
+  }
 }
 
 }  // namespace
