@@ -380,7 +380,7 @@ int record(const Args& a, const config::Config& cfg) {
   dynamixel::Bus bus;
   open_bus(bus, cfg.bus.port, firmware::bus_options(cfg.bus));
   bringup::TakeRecorder rec(bus, map, cfg.bus.fast_read, cfg.mocap);
-  rec.start(&g_signal);
+  if (!rec.start(&g_signal)) return signal_exit();  // nothing written
   rec.open(a.out);
   bringup::RecordStop why = bringup::RecordStop::kDuration;
   {

@@ -1,16 +1,28 @@
 // The bring-up tools' parts (bringup/*.hpp): the [bus] zero_offset edit of a config file, the zero offsets of a
-// straight robot, the scan lines, and scan / set-id / set-baud against the emulator through a real pty.
+// straight robot, the scan lines, scan / set-id / set-baud against the emulator through a real pty, and a recording
+// of emulated servos and a NatNet stream read back by the calibration's readers.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <atomic>
 #include <cmath>
+#include <filesystem>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "snakecpp/bringup/bus_identity.hpp"
 #include "snakecpp/bringup/config_offsets.hpp"
 #include "snakecpp/bringup/joint_watch.hpp"
 #include "snakecpp/bringup/servo_scan.hpp"
+#include "snakecpp/bringup/take_recorder.hpp"
+#include "snakecpp/calib/joint_log.hpp"
+#include "snakecpp/calib/motive_csv.hpp"
 #include "snakecpp/dynamixel/emulator.hpp"
+#include "snakecpp/firmware/joint_bus.hpp"
+#include "snakecpp/natnet/stream_server.hpp"
 
 using namespace snakecpp;
 using namespace snakecpp::bringup;
@@ -140,4 +152,135 @@ TEST(BringupEmulated, AServoRateMustBeAnXh430Rate) {
   EXPECT_THROW(dynamixel::Emulator{eo}, std::invalid_argument);
   EXPECT_EQ(dynamixel::parse_servo_baud("4=1000000"), (std::pair<int, int>{4, 1000000}));
   EXPECT_THROW(dynamixel::parse_servo_baud("4=1000"), std::invalid_argument);
+}
+
+namespace {
+
+/// A NatNet server streaming at 120 Hz from its own thread: head at x = 1 mm x frame number (so a row names its
+/// frame), the tail untracked in every 10th frame, each frame stamped as captured `latency` before it is sent.
+struct StreamThread {
+  natnet::StreamServer server;
+  std::atomic<bool> run{true};
+  std::mutex m;
+  std::vector<double> capture;  ///< capture time of frame k on the monotonic clock [s] (index = frame number)
+  std::thread thread;
+  explicit StreamThread(double latency) : server(options()) {
+    thread = std::thread([this, latency] {
+      double next = firmware::monotonic_now();
+      for (std::int32_t k = 1; run; ++k) {
+        next += 1.0 / 120;
+        while (firmware::monotonic_now() < next) server.serve_commands(0.001);
+        natnet::FrameOfData f;
+        f.frame = k;
+        f.body_count = 2;
+        f.bodies[0] = natnet::floor_rigid_body(1, {0.001 * k, 0.2, 0.3}, true, 0.05);
+        f.bodies[1] = natnet::floor_rigid_body(2, {-0.5, 0.1, -1.0}, k % 10 != 0, 0.05);
+        const double now = firmware::monotonic_now();
+        f.stamp_mid_exposure = server.ticks_now() - static_cast<std::uint64_t>(latency * 1e7);
+        {
+          std::lock_guard<std::mutex> lock(m);
+          capture.resize(static_cast<std::size_t>(k) + 1);
+          capture[static_cast<std::size_t>(k)] = now - latency;
+        }
+        server.transmit(f);
+      }
+    });
+  }
+  ~StreamThread() {
+    run = false;
+    thread.join();
+  }
+  static natnet::StreamServerOptions options() {
+    natnet::StreamServerOptions o;
+    o.command_port = 0;
+    o.bodies = {{"head", 1}, {"tail", 2}};
+    return o;
+  }
+};
+
+}  // namespace
+
+TEST(BringupRecord, WritesBothFilesOnOneClockForTheCalibrationReaders) {
+  dynamixel::EmulatorOptions eo;
+  eo.ids = {1, 2, 3, 4, 5};  // n = 3
+  eo.baud = 1000000;
+  eo.return_delay = 0;
+  dynamixel::Emulator emu(eo);
+  const std::vector<double> direction = {1, -1, 1, 1, -1}, zero = {0.1, 0.0, 0.0, 0.0, -0.2};
+  const std::vector<double> servo = {0.35, -0.2, 0.05, 0.5, -0.6};  // servo angles [rad]
+  for (int s = 0; s < 5; ++s) emu.set_position(s + 1, servo[static_cast<std::size_t>(s)]);
+  firmware::BusConfig bc;
+  bc.ids = eo.ids;
+  bc.direction = direction;
+  bc.zero_offset = zero;
+  bc.baud = eo.baud;
+  bc.latency_allowance = 0.05;
+  const firmware::JointMap map(3, bc);
+  dynamixel::Bus bus;
+  bus.open(emu.port_path(), firmware::bus_options(bc));
+
+  const double latency = 0.015;
+  StreamThread stream(latency);
+  mocap::MocapConfig mc;
+  mc.command_port = stream.server.command_port();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("snakecpp_record_" + std::to_string(::getpid()))).string();
+  std::filesystem::remove_all(dir);
+  double before = 0;
+  {
+    TakeRecorder rec(bus, map, true, mc);
+    ASSERT_TRUE(rec.start(nullptr));
+    rec.open(dir);
+    EXPECT_THROW(rec.open(dir), BringupError);  // the files exist now: never overwritten
+    int progress = 0;
+    before = firmware::monotonic_now();
+    const RecordStop why = rec.run(1.5, 50, [](RecordStop&) { return false; },
+                                   [&](const RecordCounts&) { ++progress; });
+    EXPECT_EQ(why, RecordStop::kDuration);
+    EXPECT_EQ(progress, 1);  // once a second
+    const RecordCounts c = rec.counts();
+    EXPECT_NEAR(c.elapsed, 1.5, 0.05);
+    EXPECT_NEAR(c.latency_mean, latency, 2e-3);
+    EXPECT_EQ(c.failed_reads, 0);
+    EXPECT_EQ(c.unstamped, 0);
+  }
+  for (int s = 0; s < 5; ++s) EXPECT_FALSE(emu.state(s + 1).torque);
+
+  // joints.csv: 50 Hz, each reading direction x (servo - zero), as watch shows it.
+  const calib::JointLog log = calib::read_joint_log(dir + "/joints.csv", 3);
+  EXPECT_NEAR(static_cast<double>(log.t.size()), 75, 4);
+  EXPECT_GE(log.t.front(), 0.0);
+  EXPECT_LT(log.t.front(), 0.01);
+  const double pulse = 2 * kPi<double> / 4096;
+  for (std::size_t k = 0; k < log.t.size(); ++k)
+    for (int i = 0; i < 3; ++i) {
+      const std::size_t s = static_cast<std::size_t>(2 * i);
+      EXPECT_NEAR(log.yaw[k][static_cast<std::size_t>(i)], direction[s] * (servo[s] - zero[s]), pulse);
+    }
+  EXPECT_NEAR(log.max_abs_pitch.front(), std::max(0.2, 0.5), pulse);  // |-1 x (-0.2 - 0)|, |1 x 0.5|
+
+  // take.csv: 120 Hz; a row's time is its frame's capture on the recorder's clock (t0 = the start of run()).
+  calib::MocapConfig cm;
+  const calib::MotiveTake take = calib::read_motive_csv(dir + "/take.csv", cm);
+  EXPECT_NEAR(static_cast<double>(take.time.size()), 180, 8);
+  std::vector<double> capture;
+  {
+    std::lock_guard<std::mutex> lock(stream.m);
+    capture = stream.capture;
+  }
+  int untracked = 0, checked = 0, on_time = 0;
+  for (std::size_t r = 0; r < take.time.size(); ++r) {
+    ASSERT_TRUE(take.head.valid[r]);
+    const long k = std::lround(take.head.x[r] / 0.001);
+    ASSERT_GT(k, 0);
+    ASSERT_LT(static_cast<std::size_t>(k), capture.size());
+    EXPECT_EQ(take.tail.valid[r] != 0, k % 10 != 0) << "frame " << k;
+    untracked += take.tail.valid[r] ? 0 : 1;
+    const double t0 = capture[static_cast<std::size_t>(k)] - take.time[r];  // the recorder's start, as this row says
+    ++checked;
+    on_time += (t0 > before - 1e-3 && t0 < before + 2e-3) ? 1 : 0;  // arrival late by a scheduling delay at most
+  }
+  EXPECT_NEAR(untracked, static_cast<int>(take.time.size()) / 10, 2);
+  EXPECT_GE(on_time, checked * 95 / 100) << on_time << " of " << checked;
+  std::filesystem::remove_all(dir);
 }

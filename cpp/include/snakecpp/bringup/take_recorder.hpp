@@ -9,7 +9,7 @@
 ///     const firmware::JointMap map(cfg.robot.n, cfg.bus);
 ///     dynamixel::Bus bus;  bus.open(cfg.bus.port, firmware::bus_options(cfg.bus));
 ///     bringup::TakeRecorder rec(bus, map, cfg.bus.fast_read, cfg.mocap);   // NatNet sockets
-///     rec.start(&stop);                  // servos: Ping, model, torque off; NatNet: connect, first frame
+///     if (!rec.start(&stop)) return;     // servos: Ping, model, torque off; NatNet: connect, first frame
 ///     rec.open("take_dir");              // take_dir/take.csv and take_dir/joints.csv, header rows written
 ///     auto why = rec.run(30.0, 50.0, [](bringup::RecordStop&) { return false; }, [](const bringup::RecordCounts&) {});
 ///     rec.counts().frames;               // rows of take.csv; .joint_rows of joints.csv
@@ -32,6 +32,7 @@
 /// the robot is moved by hand, or by whatever drives it, and nothing holds it.
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -113,17 +114,20 @@ class TakeRecorder {
   const firmware::JointMap& map() const { return watch_.map(); }
 
   /// The servos (Ping and model of each, then torque off: JointWatch::start), then the stream: server info, model
-  /// definitions with both bodies, and one frame, each within [mocap] startup_timeout. `stop`: a signal flag.
+  /// definitions with both bodies, and one frame, each within [mocap] startup_timeout. False when `*stop` (a
+  /// signal flag) was set meanwhile.
   /// \throws BringupError: refused / bus fault from the servos; no stream when the NatNet stream does not start.
-  void start(const volatile std::sig_atomic_t* stop) {
+  bool start(const volatile std::sig_atomic_t* stop) {
     watch_.start();
     std::string why;
     const std::string where = "[mocap] server = " + m_.server + ", command_port = " + std::to_string(m_.command_port);
-    if (!client_->connect(m_.startup_timeout, stop, why))
+    if (!client_->connect(m_.startup_timeout, stop, why)) {
+      if (stop && *stop) return false;
       throw BringupError(BringupExit::kNoStream, "NatNet: " + why + " (" + where + ")");
+    }
     const double t_end = firmware::monotonic_now() + m_.startup_timeout;
     while (seen_.load() == 0) {
-      if (stop && *stop) throw BringupError(BringupExit::kNoStream, "NatNet: stopped by a signal before the first frame");
+      if (stop && *stop) return false;
       if (firmware::monotonic_now() >= t_end) {
         natnet::ClientSnapshot s;
         client_->snapshot(s);
@@ -135,6 +139,7 @@ class TakeRecorder {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
+    return true;
   }
 
   /// Creates `dir` (and its parents) and writes the header rows of dir/take.csv and dir/joints.csv.
