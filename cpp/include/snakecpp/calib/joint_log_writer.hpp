@@ -13,12 +13,12 @@
 ///
 /// Angles are radians in the robot's convention (odd joints yaw, even pitch, the paper's numbering), written with 9
 /// decimals; times with microseconds. Each row is flushed as it is written, so a recording cut short is readable.
-#include <cmath>
-#include <cstdio>
 #include <ostream>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "snakecpp/calib/csv_rows.hpp"
 
 namespace snakecpp::calib {
 
@@ -40,31 +40,19 @@ class JointLogWriter {
     if (static_cast<int>(q.size()) != joints_)
       throw std::invalid_argument("JointLogWriter: " + std::to_string(q.size()) + " angles for " +
                                   std::to_string(joints_) + " joints");
-    const long long us = std::isfinite(t) ? std::llround(t * 1e6) : 0;
-    if (!std::isfinite(t) || (rows_ > 0 && us <= last_us_)) return false;
-    for (double v : q)
-      if (!std::isfinite(v)) return false;
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.6f", static_cast<double>(us) * 1e-6);
-    std::string line = buf;
-    for (double v : q) {
-      std::snprintf(buf, sizeof buf, ",%.9f", v);
-      line += buf;
-    }
-    out_ << line << "\n" << std::flush;
-    last_us_ = us;
-    ++rows_;
-    return true;
+    if (!all_finite(q.data(), q.size())) return false;
+    std::string cells;
+    append_cells(cells, q.data(), q.size(), "%.9f");
+    return rows_.write("", t, cells);
   }
 
   /// Rows written.
-  long rows() const { return rows_; }
+  long rows() const { return rows_.rows(); }
 
  private:
   std::ostream& out_;
   int joints_;
-  long rows_ = 0;
-  long long last_us_ = 0;  ///< the last row's time as written [us]
+  TimedCsvRows rows_{out_};
 };
 
 }  // namespace snakecpp::calib

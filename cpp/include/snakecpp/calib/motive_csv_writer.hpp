@@ -28,11 +28,10 @@
 /// with [mocap] up_axis). Times have microseconds, positions micrometres, quaternions 9 decimals. No Export Frame
 /// Rate or frame counts: the rows are flushed one by one, so a recording cut short is still a readable take, and
 /// its length is not known while it is written.
-#include <cmath>
-#include <cstdio>
 #include <ostream>
 #include <string>
 
+#include "snakecpp/calib/csv_rows.hpp"
 #include "snakecpp/mocap/motive_frame.hpp"
 
 namespace snakecpp::calib {
@@ -69,48 +68,25 @@ class MotiveCsvWriter {
   /// are left blank, as Motive leaves them). Flushed. Returns false, writing nothing, when `t` as written does not
   /// exceed the previous row's (the reader requires increasing times) or is not finite, or a pose is not finite.
   bool frame(long index, double t, const mocap::MotivePose* head, const mocap::MotivePose* tail) {
-    const long long us = std::isfinite(t) ? std::llround(t * 1e6) : 0;
-    if (!std::isfinite(t) || (rows_ > 0 && us <= last_us_)) return false;
-    for (const mocap::MotivePose* p : {head, tail})
-      if (p && !finite(*p)) return false;
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%ld,%.6f", index, static_cast<double>(us) * 1e-6);
-    std::string row = buf;
+    std::string cells;
     for (const mocap::MotivePose* p : {head, tail}) {
       if (!p) {
-        row += ",,,,,,,";
+        cells += ",,,,,,,";
         continue;
       }
-      for (double q : p->orientation) {
-        std::snprintf(buf, sizeof buf, ",%.9f", q);
-        row += buf;
-      }
-      for (double x : p->position) {
-        std::snprintf(buf, sizeof buf, ",%.6f", x);
-        row += buf;
-      }
+      if (!all_finite(p->orientation, 4) || !all_finite(p->position, 3)) return false;
+      append_cells(cells, p->orientation, 4, "%.9f");
+      append_cells(cells, p->position, 3, "%.6f");
     }
-    out_ << row << "\n" << std::flush;
-    last_us_ = us;
-    ++rows_;
-    return true;
+    return rows_.write(std::to_string(index) + ",", t, cells);
   }
 
   /// Rows written.
-  long rows() const { return rows_; }
+  long rows() const { return rows_.rows(); }
 
  private:
-  static bool finite(const mocap::MotivePose& p) {
-    for (double v : p.position)
-      if (!std::isfinite(v)) return false;
-    for (double v : p.orientation)
-      if (!std::isfinite(v)) return false;
-    return true;
-  }
-
   std::ostream& out_;
-  long rows_ = 0;
-  long long last_us_ = 0;  ///< the last row's time as written [us]
+  TimedCsvRows rows_{out_};
 };
 
 }  // namespace snakecpp::calib
