@@ -770,9 +770,9 @@ class Emulator:
         ...
     def __exit__(self, arg0: typing.Any, arg1: typing.Any, arg2: typing.Any) -> None:
         ...
-    def __init__(self, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], baud: typing.SupportsInt | typing.SupportsIndex = 57600, virtual_time: bool = False, pace: bool = True, return_delay: typing.SupportsInt | typing.SupportsIndex = -1, max_acceleration: typing.SupportsFloat | typing.SupportsIndex = 0.0, faults: collections.abc.Sequence[str] = [], seed: typing.SupportsInt | typing.SupportsIndex = 1, models: collections.abc.Mapping[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex] = {}, bauds: collections.abc.Mapping[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex] = {}) -> None:
+    def __init__(self, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], baud: typing.SupportsInt | typing.SupportsIndex = 57600, virtual_time: bool = False, pace: bool = True, return_delay: typing.SupportsInt | typing.SupportsIndex = -1, max_acceleration: typing.SupportsFloat | typing.SupportsIndex = 0.0, faults: collections.abc.Sequence[str] = [], seed: typing.SupportsInt | typing.SupportsIndex = 1, models: collections.abc.Mapping[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex] = {}, bauds: collections.abc.Mapping[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex] = {}, reboot_time: typing.SupportsFloat | typing.SupportsIndex = 0.4) -> None:
         """
-        faults: specs like 'drop=0.1', 'late=0.05:0.03', 'vanish=5@2.0', 'overload=3@1.5'; models: {id: model number} for servos that report another model than 1040; bauds: {id: bit/s} for servos that start at another rate than baud (they answer only at theirs).
+        faults: specs like 'drop=0.1', 'late=0.05:0.03', 'vanish=5@2.0', 'overload=3@1.5', 'overheat=3@1.5', 'watchdog=3@1.5'; models: {id: model number} for servos that report another model than 1040; bauds: {id: bit/s} for servos that start at another rate than baud (they answer only at theirs); reboot_time: seconds a rebooted servo hears nothing while it boots (a real one: about 0.4 s).
         """
     def advance(self, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
         """
