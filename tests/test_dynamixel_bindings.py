@@ -246,7 +246,7 @@ def test_bus_stats_count_each_kind_of_attempt(emu, bus):
         bus.write(2, "Operating Mode", 1)  # Access Error: counted, not retried
     s = bus.stats
     assert (s.transactions, s.retries, s.timeouts, s.corrupt, s.servo_errors, s.stale) == (6, 3, 1, 1, 2, 0)
-    assert repr(s) == "BusStats(transactions=6, retries=3, timeouts=1, corrupt=1, servo_errors=2, stale=0)"
+    assert repr(s) == "BusStats(transactions=6, retries=3, timeouts=1, corrupt=1, servo_errors=2, stale=0, port_errors=0)"
     bus.ping(1)
     assert s.transactions == 6 and bus.stats.transactions == 7  # a snapshot: it does not follow the bus
 
@@ -340,4 +340,4 @@ def test_enums_are_typed():
     assert dxl.Fault.SERVO_ERROR != dxl.Fault.CORRUPT
     assert int(dxl.ErrorCode.DATA_LIMIT) == 6 and dxl.ErrorCode(7) == dxl.ErrorCode.ACCESS
     assert [int(a) for a in (dxl.Area.EEPROM, dxl.Area.RAM)] == [0, 1]
-    assert set(dxl.Fault.__members__) == {"NONE", "TIMEOUT", "CORRUPT", "SERVO_ERROR", "BAD_REPLY"}
+    assert set(dxl.Fault.__members__) == {"NONE", "TIMEOUT", "CORRUPT", "SERVO_ERROR", "BAD_REPLY", "PORT"}

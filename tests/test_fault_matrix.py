@@ -15,7 +15,11 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import re
+import signal
+import subprocess
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,7 +27,8 @@ import pytest
 
 from test_mocap_udp import free_port as free_udp_port
 from test_natnet import RATE, Server, natnet_config, write_log
-from test_snake_controller import EXIT, check_safe_stop, paper_config, run_controller
+from conftest import installed_program
+from test_snake_controller import EXIT, check_safe_stop, paper_config, read_rows, run_controller
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -120,3 +125,44 @@ def test_the_docs_list_the_matrix():
         if len(cells) >= 3 and cells[0] and not set(cells[0]) <= set("- ") and cells[0] != "fault":
             documented.append((cells[0], re.sub(r"[`]", "", cells[2]).split()[0]))
     assert documented == [(r.name, r.cause) for r in MATRIX]
+
+
+def test_a_bus_device_that_disappears_mid_run_is_a_bus_fault_with_the_safe_stop_tried(tmp_path):
+    """The servos' device goes away while the loop runs (here: the standalone emulator is killed, which closes its
+    pseudo-terminal; on a robot, the USB adapter unplugged). It is a bus fault (exit 4), not an internal error:
+    the reads and writes fail with the port's I/O error as a status, the safe stop is tried and reports every
+    servo unreachable, and the log holds every step done. (Without a device nothing can reach the servos: their
+    own Bus Watchdogs stop them.)"""
+    a = math.pi / 6
+    phi0 = [a, -a, -a, 0, 0, a, a, 0, 0]  # the paper's start shape, on the yaw servos 1, 3, ..., 17
+    args = [installed_program("snake-dxl-emulator"), "--ids", "1-17", "--baud", "4000000"]
+    for i, p in enumerate(phi0):
+        args += ["--position", f"{2 * i + 1}={p}"]
+    emu = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        pty = emu.stdout.readline().strip()
+        assert pty.startswith("/dev/"), pty + emu.stderr.read()
+        cfg = paper_config(tmp_path, name="gone.toml", duration=20.0)
+        out = tmp_path / "gone"
+        ctl = subprocess.Popen([installed_program("snake-controller"), "--config", str(cfg), "--port", pty,
+                                "--baud", "4000000", "--no-homing", "--quiet", "--out", str(out)],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(3.0)
+        emu.send_signal(signal.SIGKILL)
+        _, err = ctl.communicate(timeout=60)
+    finally:
+        if emu.poll() is None:
+            emu.kill()
+        emu.communicate()
+    assert ctl.returncode == EXIT["bus_fault"], err
+    assert "the serial port failed" in err, err
+    res = json.loads((out / "controller.json").read_text())
+    assert res["cause"] == "bus_fault"
+    assert res["bus_stats"]["port_errors"] > 0
+    header, rows = read_rows(out / "log.csv")
+    assert res["steps_done"] > 0 and len(rows) == res["steps_done"]
+    assert all(len(r) == len(header) for r in rows)
+    stop = res["safe_stop"]
+    assert stop["confirmed"] == [] and sorted(stop["unconfirmed"]) == list(range(1, 18)), stop
+    faults = fault_rows(out)
+    assert faults and faults[-1]["fault"] == "port error", faults[-2:]

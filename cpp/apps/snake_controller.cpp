@@ -169,8 +169,8 @@ void write_result(const std::string& path, const snakecpp::firmware::LoopResult&
   const auto& s = r.bus_stats;
   std::fprintf(f,
                "  \"bus_stats\": {\"transactions\": %zu, \"retries\": %zu, \"timeouts\": %zu, \"corrupt\": %zu, "
-               "\"servo_errors\": %zu, \"stale\": %zu},\n",
-               s.transactions, s.retries, s.timeouts, s.corrupt, s.servo_errors, s.stale);
+               "\"servo_errors\": %zu, \"stale\": %zu, \"port_errors\": %zu},\n",
+               s.transactions, s.retries, s.timeouts, s.corrupt, s.servo_errors, s.stale, s.port_errors);
   std::fprintf(f, "  \"fast_read\": %s,\n  \"fallbacks\": %zu,\n", r.fast_read ? "true" : "false", r.fallbacks);
   std::fprintf(f, "  \"safe_stop\": {\"zero_sent\": %s, \"broadcast_sent\": %s",
                r.safe_stop.zero_sent ? "true" : "false", r.safe_stop.broadcast_sent ? "true" : "false");

@@ -83,7 +83,8 @@ void bind_records(py::module_& m) {
       .value("TIMEOUT", dxl::Fault::kTimeout, "no status packet before the deadline")
       .value("CORRUPT", dxl::Fault::kCorrupt, "bytes arrived but no valid packet (CRC mismatch, garbage, truncated)")
       .value("SERVO_ERROR", dxl::Fault::kServoError, "the servo answered with an error number (BusStatus.error_code)")
-      .value("BAD_REPLY", dxl::Fault::kBadReply, "a valid packet of the wrong shape (e.g. a fast reply with unexpected IDs)");
+      .value("BAD_REPLY", dxl::Fault::kBadReply, "a valid packet of the wrong shape (e.g. a fast reply with unexpected IDs)")
+      .value("PORT", dxl::Fault::kPort, "the serial port itself failed (an I/O error: the adapter unplugged, the device gone)");
 
   py::enum_<dxl::ErrorCode>(m, "ErrorCode",
                             "Error number of a status packet: bits 0..6 of its error byte (BusStatus.error_code).")
@@ -187,10 +188,12 @@ void bind_records(py::module_& m) {
       .def_readonly("corrupt", &dxl::BusStats::corrupt, "Attempts that ended in a corrupt reply.")
       .def_readonly("servo_errors", &dxl::BusStats::servo_errors, "Status packets with an error number.")
       .def_readonly("stale", &dxl::BusStats::stale, "Valid status packets ignored (other ID, wrong size).")
+      .def_readonly("port_errors", &dxl::BusStats::port_errors, "Calls that ended in an I/O error of the port (Fault.PORT).")
       .def("__repr__", [](const dxl::BusStats& s) {
         return "BusStats(transactions=" + std::to_string(s.transactions) + ", retries=" + std::to_string(s.retries) +
                ", timeouts=" + std::to_string(s.timeouts) + ", corrupt=" + std::to_string(s.corrupt) +
-               ", servo_errors=" + std::to_string(s.servo_errors) + ", stale=" + std::to_string(s.stale) + ")"; });
+               ", servo_errors=" + std::to_string(s.servo_errors) + ", stale=" + std::to_string(s.stale) +
+               ", port_errors=" + std::to_string(s.port_errors) + ")"; });
 
   py::class_<dxl::ServoState>(m, "ServoState", "Snapshot of one emulated servo (Emulator.state, Emulator.states).")
       .def_readonly("id", &dxl::ServoState::id, "Servo ID.")

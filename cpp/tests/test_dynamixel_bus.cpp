@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -409,6 +410,26 @@ TEST(DxlBus, OverloadRaisesAlertTorqueOffRebootClears) {
   EXPECT_FALSE(st.alert());
   EXPECT_EQ(hw, 0);
   EXPECT_TRUE(bus.write(1, "Torque Enable", 1).ok());
+}
+
+// A device that goes away under an open bus (the USB adapter unplugged; here the emulator and its pseudo-terminal
+// end) fails every call with Fault::kPort and the port's errno, as a status: nothing is thrown, nothing retried.
+TEST(DxlBus, ADeviceThatGoesAwayIsAPortFaultNotAnException) {
+  auto emu = std::make_unique<Emulator>(emu_options({1, 2}));
+  Bus bus;
+  bus.open(emu->port_path(), bus_options());
+  ASSERT_TRUE(bus.ping(1).ok());
+  emu.reset();  // the master side closes: the device is gone
+  BusStatus st;
+  EXPECT_NO_THROW(st = bus.ping(1));
+  EXPECT_EQ(st.fault, Fault::kPort) << st.message();
+  EXPECT_NE(st.os_error, 0);
+  EXPECT_EQ(st.attempts, 1);
+  EXPECT_NE(st.message().find("the serial port failed"), std::string::npos) << st.message();
+  const std::uint8_t ids[2] = {1, 2}, data[8] = {};
+  EXPECT_EQ(bus.sync_write(xh430::kGoalVelocity, 4, ids, 2, data).fault, Fault::kPort);
+  EXPECT_EQ(bus.stats().port_errors, 2u);
+  EXPECT_EQ(bus.stats().retries, 0u);
 }
 
 TEST(DxlBus, WatchdogStopsServosWhenTheLoopDies) {

@@ -22,10 +22,13 @@ class Fault:
       SERVO_ERROR : the servo answered with an error number (BusStatus.error_code)
     
       BAD_REPLY : a valid packet of the wrong shape (e.g. a fast reply with unexpected IDs)
+    
+      PORT : the serial port itself failed (an I/O error: the adapter unplugged, the device gone)
     """
     BAD_REPLY: typing.ClassVar[Fault]
     CORRUPT: typing.ClassVar[Fault]
     NONE: typing.ClassVar[Fault]
+    PORT: typing.ClassVar[Fault]
     SERVO_ERROR: typing.ClassVar[Fault]
     TIMEOUT: typing.ClassVar[Fault]
     __members__: typing.ClassVar[dict[str, Fault]]
@@ -472,6 +475,11 @@ class BusStats:
     def corrupt(self) -> int:
         """
         Attempts that ended in a corrupt reply.
+        """
+    @property
+    def port_errors(self) -> int:
+        """
+        Calls that ended in an I/O error of the port (Fault.PORT).
         """
     @property
     def retries(self) -> int:

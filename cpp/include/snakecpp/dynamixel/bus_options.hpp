@@ -45,6 +45,7 @@ struct BusStats {
   std::size_t corrupt = 0;       ///< attempts that ended in a corrupt reply
   std::size_t servo_errors = 0;  ///< status packets with an error number
   std::size_t stale = 0;         ///< valid status packets ignored (other ID, wrong size)
+  std::size_t port_errors = 0;   ///< calls that ended in an I/O error of the port (Fault::kPort)
 };
 
 }  // namespace snakecpp::dynamixel

@@ -19,8 +19,11 @@
 /// Faults. Timeout (no status packet in time) and Corrupt (bytes arrived but no valid packet: CRC mismatch,
 /// garbage) are transient and retried, and so is a servo's CRC Error (the instruction was damaged on the way
 /// in); the other servo errors (Access, Data Range, ...) are answers, and asking again gets the same answer.
-/// An alert bit (hardware error) does not fail the call: `st.ok()` stays true and `st.alert()` tells.
+/// An alert bit (hardware error) does not fail the call: `st.ok()` stays true and `st.alert()` tells. A port
+/// that fails (Fault::kPort: an I/O error, e.g. the adapter unplugged) is not retried, and not thrown either: the
+/// caller decides, as for any other fault (a control loop runs its safe stop, which reports what it could reach).
 #include <cstdint>
+#include <cstring>
 #include <string>
 
 #include "snakecpp/dynamixel/protocol.hpp"
@@ -34,6 +37,7 @@ enum class Fault : std::uint8_t {
   kCorrupt,     ///< bytes arrived but no valid packet (CRC mismatch, garbage, truncated)
   kServoError,  ///< the servo answered with an error number (see BusStatus::error)
   kBadReply,    ///< a valid packet of the wrong shape (e.g. a fast reply with unexpected IDs)
+  kPort,        ///< the serial port itself failed (an I/O error: the adapter unplugged, the device gone)
 };
 
 /// Name of a fault.
@@ -44,6 +48,7 @@ constexpr const char* fault_name(Fault f) {
     case Fault::kCorrupt: return "corrupt reply";
     case Fault::kServoError: return "servo error";
     case Fault::kBadReply: return "unexpected reply";
+    case Fault::kPort: return "port error";
   }
   return "?";
 }
@@ -55,6 +60,7 @@ struct BusStatus {
   std::uint8_t error = 0;      ///< error byte of its status packet (alert bit 0x80, error number 1..7)
   std::uint8_t instruction = 0;///< the instruction sent
   int attempts = 0;            ///< transmissions made (1 + retries used)
+  int os_error = 0;            ///< Fault::kPort: the errno of the failed read or write
 
   /// True unless the call failed (an alert alone is not a failure).
   bool ok() const { return fault == Fault::kNone; }
@@ -74,6 +80,10 @@ struct BusStatus {
       case Fault::kCorrupt: s += "corrupt reply (CRC mismatch or garbage)"; break;
       case Fault::kServoError: s += error_name(error_code(error)); if (alert()) s += " + hardware alert"; break;
       case Fault::kBadReply: s += "unexpected reply shape"; break;
+      case Fault::kPort:
+        s += std::string("the serial port failed: ") + std::strerror(os_error) +
+             " (the USB adapter unplugged or powered off, or the device gone)";
+        break;
     }
     s += " (instruction 0x";
     const char* hex = "0123456789ABCDEF";

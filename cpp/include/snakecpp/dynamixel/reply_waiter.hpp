@@ -26,6 +26,7 @@
 /// stack, so a control cycle neither allocates nor pays for indirection; and the shapes are few and known.
 #include <cstddef>
 #include <cstdint>
+#include <system_error>
 #include <vector>
 
 #include "snakecpp/dynamixel/bus_options.hpp"
@@ -111,8 +112,19 @@ class ReplyWaiter {
       if (Reply::kCounted == Counted::kPerAttempt) ++stats_.transactions;
       BusStatus st = reply.start();
       st.instruction = tx[kPrefixBytes];
-      send(tx);
-      await(reply, reply.window().timeout_s(port_, options_.return_delay_s), st);
+      try {
+        send(tx);
+        await(reply, reply.window().timeout_s(port_, options_.return_delay_s), st);
+      } catch (const std::system_error& e) {
+        // The port itself failed (EIO: the adapter or the device is gone): a status like any other fault, so
+        // that the caller's safe stop still runs; retrying a dead port only delays it.
+        st.fault = Fault::kPort;
+        st.os_error = e.code().value();
+        st.error = 0;
+        st.attempts = attempt + 1;
+        ++stats_.port_errors;
+        return st;
+      }
       st.attempts = attempt + 1;
       if (!st.transient() || attempt >= options_.retries) return st;
       ++stats_.retries;
