@@ -525,7 +525,7 @@ class FirmwareLoop {
     // Back to the shape before the error: the yaw joints where they stand, the pitch joints (a rebooted one hung
     // limp) at their last goals.
     HomingMove move(joints_.phi(), r.pitch_goal, bus_cfg_, r.res.dt);
-    if (!settle(move, r.pitch_goal, "recovery", stop, r.faults, r.res)) return false;
+    if (!settle(move, "recovery", stop, r.faults, r.res)) return false;
     clock_.resume(t_pause);
     source_.resume(t_pause);
     r.consecutive_missed = 0;
@@ -770,7 +770,7 @@ class FirmwareLoop {
     pitch_goals(r.lift_model, *r.lift, *first, init.phi, pitch_target);
     HomingMove move(init.phi, pitch_target, bus_cfg_, r.res.dt);
     r.res.homing.done = false;
-    const bool done = settle(move, pitch_target, "homing", stop, r.faults, r.res);
+    const bool done = settle(move, "homing", stop, r.faults, r.res);
     r.res.homing.done = done;
     r.res.homing.steps = move.steps();
     r.res.homing.duration = clock_.now();
@@ -783,13 +783,12 @@ class FirmwareLoop {
 
   /// Runs `move` (begun here, from the angles now) on the loop's clock, restarted at 0, until it arrives: each
   /// period a read (with the servos' health), a step of the move, a write. `phase` names it in faults.csv and in
-  /// the messages ("homing", or a recovery); `pitch_target` is its pitch target, named when it times out. False
-  /// with res.cause / message set when it failed.
-  bool settle(HomingMove& move, const VectorN<double>& pitch_target, const char* phase,
-              const volatile std::sig_atomic_t* stop, FaultLog& faults, LoopResult& res) {
+  /// the messages ("homing", or a recovery). False with res.cause / message set when it failed.
+  bool settle(HomingMove& move, const char* phase, const volatile std::sig_atomic_t* stop, FaultLog& faults,
+              LoopResult& res) {
     const int n = cfg_.robot.n;
     move.begin(joints_.phi(), joints_.pitch());
-    VectorN<double> u = VectorN<double>::Zero(n), pitch_goal = pitch_target;
+    VectorN<double> u = VectorN<double>::Zero(n), pitch_goal = move.pitch_target();
     char msg[512];
     auto fail = [&](StopCause c, const char* outcome) {
       res.cause = c;
@@ -820,7 +819,7 @@ class FirmwareLoop {
       const HomingMove::Phase at = move.step(joints_.phi(), joints_.pitch(), u, pitch_goal);
       if (at == HomingMove::kTimedOut) {
         const int w = move.worst_slot();
-        const double target = JointMap::is_yaw(w) ? move.phi_target()(w / 2) : pitch_target(w / 2);
+        const double target = JointMap::is_yaw(w) ? move.phi_target()(w / 2) : move.pitch_target()(w / 2);
         const double angle = JointMap::is_yaw(w) ? joints_.phi()(w / 2) : joints_.pitch()(w / 2);
         std::snprintf(msg, sizeof msg,
                       "%s failed: after %.2f s ([bus] homing_timeout%s = %.2f s) %s is at %.4f rad, %.4f rad "

@@ -118,6 +118,8 @@ class HomingMove {
   double timeout() const { return timeout_; }
   /// The yaw targets [rad].
   const VectorN<double>& phi_target() const { return phi_target_; }
+  /// The pitch targets [rad].
+  const VectorN<double>& pitch_target() const { return pitch_target_; }
   /// Largest joint error at begin() [rad].
   double start_error() const { return start_error_; }
   /// Largest joint error at the last step [rad].
