@@ -2,7 +2,8 @@
 # The C++ tests under the sanitizers, each in a build directory of its own (the normal build is not touched):
 #
 #   scripts/run_sanitizers.sh [all | quick | asan | tsan]      (default: all)
-#     asan   every test of cpp/tests built with -fsanitize=address,undefined, then ctest
+#     asan   every test of cpp/tests built with -fsanitize=address,undefined, then ctest; all but test_firmware_alloc,
+#            which interposes malloc (cpp/tests/CMakeLists.txt)
 #     tsan   the threaded parts built with -fsanitize=thread: the log ring (firmware/log_ring.hpp) and the selection
 #            hand-off (control/selection_thread.hpp), through their gtests (TSAN_FILTERS below)
 #     all    asan, then tsan
@@ -44,7 +45,7 @@ configure() {  # DIR SANITIZER_FLAGS [COMPILER]
   cmake -S . -B "$1" -DCMAKE_CXX_COMPILER="${3:-$CXX}" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
     -DCMAKE_CXX_FLAGS="$2 -fno-omit-frame-pointer -fno-sanitize-recover=all" \
     -DCMAKE_EXE_LINKER_FLAGS="$2" \
-    -DSNAKECPP_BUILD_TESTS=ON -DSNAKECPP_BUILD_PYTHON=OFF -DSNAKECPP_BUILD_APPS=OFF >/dev/null
+    -DSNAKECPP_BUILD_TESTS=ON -DSNAKECPP_BUILD_PYTHON=OFF -DSNAKECPP_BUILD_APPS=OFF -DSNAKECPP_SANITIZER_BUILD=ON >/dev/null
 }
 
 # A report is fatal (halt_on_error) and exits with a status no test uses; leaks are reported too.

@@ -73,8 +73,14 @@ target_link_libraries(test_firmware_units PRIVATE snakecpp_config)
 snakecpp_add_test(test_firmware_loop test_firmware_loop.cpp)
 target_link_libraries(test_firmware_loop PRIVATE snakecpp_config)
 # No allocation in the firmware loop's cycle after setup (its own executable: it replaces operator new and malloc).
-snakecpp_add_test(test_firmware_alloc test_firmware_alloc.cpp)
-target_link_libraries(test_firmware_alloc PRIVATE snakecpp_config)
+# It interposes malloc in front of glibc's (to count Eigen's allocations), which takes the heap away from a sanitizer's
+# allocator: clang's ASan aborts at start ("CHECK failed: asan_posix.cpp:124"). So a sanitizer build
+# (scripts/run_sanitizers.sh sets SNAKECPP_SANITIZER_BUILD) leaves it out; the normal build runs it.
+option(SNAKECPP_SANITIZER_BUILD "The tests are built with a sanitizer: leave out those that replace malloc" OFF)
+if(NOT SNAKECPP_SANITIZER_BUILD)
+  snakecpp_add_test(test_firmware_alloc test_firmware_alloc.cpp)
+  target_link_libraries(test_firmware_alloc PRIVATE snakecpp_config)
+endif()
 # The UDP head pose source (SNKP datagrams): the checks, and the source on a localhost socket.
 snakecpp_add_test(test_firmware_mocap test_firmware_mocap.cpp)
 snakecpp_add_test(test_dynamixel_alloc test_dynamixel_alloc.cpp)
