@@ -1,8 +1,12 @@
 // LogWriter (io/log_writer.hpp): the layout's header, a record of another shape refused before a byte is written,
-// and a failed write that is an error, never silent, after which nothing more is written.
+// and a failed write that is an error, never silent, after which nothing more is written and the file is cut back
+// to its last whole row.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -80,6 +84,50 @@ TEST(LogWriter, AFailedWriteIsAnErrorAndNothingMoreIsWritten) {
     EXPECT_NE(std::string(e.what()).find("/dev/full"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find(std::strerror(ENOSPC)), std::string::npos) << e.what();
   }
+}
+
+TEST(LogWriter, AWriteCutShortLeavesTheFileEndingWithItsLastWholeRow) {
+  // A file-size limit (RLIMIT_FSIZE) makes the kernel write a row in part and then fail (EFBIG), as a disk that
+  // fills up mid-row does (ENOSPC): the writer must cut the file back to the rows it reported written.
+  const std::string path = temp_path("log_writer_cut.csv");
+  rlimit saved{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &saved), 0);
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);  // by default the signal ends the process
+  rlimit limited = saved;
+  limited.rlim_cur = 2000;  // the header (~300 B) and a few rows (~250 B each); the limit falls inside a row
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &limited), 0);
+  int written = 0;
+  bool failed = false;
+  {
+    LogWriter log(path, planar_layout(9));
+    for (int k = 0; k < 100 && !failed; ++k) {
+      try {
+        log.write(record(9, 0.05 * k));
+        ++written;
+      } catch (const std::runtime_error& e) {
+        failed = true;
+        EXPECT_NE(std::string(e.what()).find(std::strerror(EFBIG)), std::string::npos) << e.what();
+      }
+    }
+    EXPECT_THROW(log.write(record(9, 99.0)), std::runtime_error);  // nothing after a failed write
+  }  // the destructor closes the stream, whose close may write the rest of the buffer, and cuts back again
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &saved), 0);
+  std::signal(SIGXFSZ, old_handler);
+  ASSERT_TRUE(failed) << "no write failed under a 2000-byte file-size limit";
+  const std::string text = read_all(path);
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n') << "the file ends inside a row";
+  std::istringstream lines(text);
+  std::string header, row;
+  std::getline(lines, header);
+  const auto fields = std::count(header.begin(), header.end(), ',');
+  int rows = 0;
+  while (std::getline(lines, row)) {
+    ++rows;
+    EXPECT_EQ(std::count(row.begin(), row.end(), ','), fields) << "row " << rows << ": " << row;
+  }
+  EXPECT_EQ(rows, written) << "the file holds other rows than those reported written";
+  EXPECT_GE(written, 2);
 }
 
 }  // namespace

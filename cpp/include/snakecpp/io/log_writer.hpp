@@ -72,8 +72,8 @@ class LogWriter {
     file_ = std::fopen(path.c_str(), "w");
     if (!file_) throw std::runtime_error("log: cannot open " + path + " for writing: " + std::strerror(errno));
     const auto cols = log_columns(layout_);
-    for (size_t i = 0; i < cols.size(); ++i) std::fprintf(file_, "%s%s", i ? "," : "", cols[i].c_str());
-    std::fputc('\n', file_);
+    for (size_t i = 0; i < cols.size(); ++i) put(std::fprintf(file_, "%s%s", i ? "," : "", cols[i].c_str()));
+    put_char('\n');
     try {
       flush();
     } catch (...) {  // a constructor that throws runs no destructor: close the stream here, or it leaks
@@ -109,18 +109,18 @@ class LogWriter {
     if (extra_count != layout_.extra.size())
       throw std::invalid_argument("log: expected " + std::to_string(layout_.extra.size()) + " extra values, got " +
                                   std::to_string(extra_count));
-    std::fprintf(file_, "%.4f", r.t);
-    for (int i = 0; i < Dim; ++i) std::fprintf(file_, ",%.9g", r.w(i));
-    for (int i = 0; i < Dim; ++i) std::fprintf(file_, ",%.9g", r.w_d(i));
-    for (int i = 0; i < Dim; ++i) std::fprintf(file_, ",%.9g", r.error(i));
-    for (int i = 0; i < layout_.joints; ++i) std::fprintf(file_, ",%.9g", r.phi(i));
-    for (int i = 0; i < layout_.joints; ++i) std::fprintf(file_, ",%.9g", r.u(i));
-    std::fprintf(file_, ",%d,", r.mode);
-    for (int i = 0; i < layout_.wheels; ++i) std::fputc(r.grounded.test(i) ? '1' : '0', file_);
-    std::fprintf(file_, ",%.9g,%.9g,%d,%.9g,%s,%.9g,%d", r.V_m, r.V_u, r.stopped ? 1 : 0, r.slip,
-                 to_string(r.status), r.J, r.selected ? 1 : 0);
-    for (std::size_t i = 0; i < extra_count; ++i) std::fprintf(file_, ",%.9g", extra[i]);
-    std::fputc('\n', file_);
+    put(std::fprintf(file_, "%.4f", r.t));
+    for (int i = 0; i < Dim; ++i) put(std::fprintf(file_, ",%.9g", r.w(i)));
+    for (int i = 0; i < Dim; ++i) put(std::fprintf(file_, ",%.9g", r.w_d(i)));
+    for (int i = 0; i < Dim; ++i) put(std::fprintf(file_, ",%.9g", r.error(i)));
+    for (int i = 0; i < layout_.joints; ++i) put(std::fprintf(file_, ",%.9g", r.phi(i)));
+    for (int i = 0; i < layout_.joints; ++i) put(std::fprintf(file_, ",%.9g", r.u(i)));
+    put(std::fprintf(file_, ",%d,", r.mode));
+    for (int i = 0; i < layout_.wheels; ++i) put_char(r.grounded.test(i) ? '1' : '0');
+    put(std::fprintf(file_, ",%.9g,%.9g,%d,%.9g,%s,%.9g,%d", r.V_m, r.V_u, r.stopped ? 1 : 0, r.slip,
+                     to_string(r.status), r.J, r.selected ? 1 : 0));
+    for (std::size_t i = 0; i < extra_count; ++i) put(std::fprintf(file_, ",%.9g", extra[i]));
+    put_char('\n');
     flush();
   }
 
@@ -149,26 +149,35 @@ class LogWriter {
  private:
   void flush() {
     if (std::fflush(file_) == 0 && !std::ferror(file_)) {
-      whole_ = std::ftell(file_);
+      whole_ += pending_;
+      pending_ = 0;
       return;
     }
     error_ = errno;
     failed_ = true;
     // A full disk may have taken part of the row: cut the file back to its last whole row, so that log.csv stays
     // readable line by line (issue 16). Truncating needs no space.
-    if (whole_ >= 0) (void)::ftruncate(::fileno(file_), static_cast<off_t>(whole_));
+    (void)::ftruncate(::fileno(file_), static_cast<off_t>(whole_));
     throw std::runtime_error("log: writing " + path_ + " failed: " + std::strerror(error_));
   }
   /// After a failed write, once the stream is closed (its close may have written the rest of the buffer): the file
-  /// back to its last whole row. Not for a file that cannot seek (ftell gave -1).
-  void cut_back_path() const {
-    if (whole_ >= 0) (void)::truncate(path_.c_str(), static_cast<off_t>(whole_));
+  /// back to its last whole row. A file that cannot be truncated (a pipe, a device) is left as it is.
+  void cut_back_path() const { (void)::truncate(path_.c_str(), static_cast<off_t>(whole_)); }
+  /// Counts what one fprintf / fputc handed to the stream (its return value; negative: an error, which ferror
+  /// reports at the flush). The size of the whole rows is summed from these rather than asked of the stream with
+  /// ftell after every row, which was a library call (and a possible lseek) in the inline-log control step.
+  void put(int bytes) {
+    if (bytes > 0) pending_ += bytes;
+  }
+  void put_char(char c) {
+    if (std::fputc(c, file_) != EOF) ++pending_;
   }
 
   LogLayout layout_;
   std::string path_;
   std::FILE* file_ = nullptr;
-  long whole_ = -1;      ///< the file's size after the last row that was written whole (-1: unknown, not a file)
+  long whole_ = 0;       ///< the file's size after the last row that was written whole (opened "w": from 0)
+  long pending_ = 0;     ///< bytes handed to the stream since the last successful flush
   bool failed_ = false;  ///< a write failed (the rows after it are not written)
   int error_ = 0;        ///< its errno
 };
