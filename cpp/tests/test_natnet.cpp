@@ -423,6 +423,17 @@ StreamServerOptions local_server(Version v) {
   return o;
 }
 
+/// Calls `done()` every 5 ms until it returns true or `seconds` have passed, and returns its last answer: the
+/// client's receive thread fills what `done` reads (a snapshot, a list of observed frames) at its own pace.
+template <class Done>
+bool poll_until(double seconds, Done done) {
+  const double t_end = snakecpp::firmware::monotonic_now() + seconds;
+  while (!done()) {
+    if (snakecpp::firmware::monotonic_now() >= t_end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
 TEST(Client, ConnectsAndReceivesBothBodiesInUnicast) {
   for (const Version v : {Version{3, 0}, Version{4, 1}}) {
     ServerThread s(local_server(v));
@@ -435,12 +446,10 @@ TEST(Client, ConnectsAndReceivesBothBodiesInUnicast) {
     EXPECT_EQ(c.body_id(0), 1);
     EXPECT_EQ(c.body_id(1), 2);
     ClientSnapshot snap;
-    const double t_end = snakecpp::firmware::monotonic_now() + 2.0;
-    while (snakecpp::firmware::monotonic_now() < t_end) {
+    poll_until(2.0, [&] {
       c.snapshot(snap);
-      if (snap.accepted >= 20) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
+      return snap.accepted >= 20;
+    });
     ASSERT_GE(snap.accepted, 20u);
     EXPECT_TRUE(snap.valid);
     EXPECT_EQ(snap.malformed, 0u);
@@ -506,12 +515,10 @@ TEST(Client, ForgedFramesCostOnlyThemselves) {
   std::string why;
   ASSERT_TRUE(c.connect(2.0, nullptr, why)) << why;
   ClientSnapshot snap;
-  const double t_end = snakecpp::firmware::monotonic_now() + 10.0;
-  while (snakecpp::firmware::monotonic_now() < t_end) {
+  poll_until(10.0, [&] {
     c.snapshot(snap);
-    if (snap.frame > 240) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+    return snap.frame > 240;
+  });
   ASSERT_GT(snap.frame, 240) << snap.last_reject;
   EXPECT_EQ(snap.out_of_order, 0u);
   EXPECT_EQ(snap.jumps, 1u);
@@ -528,12 +535,10 @@ TEST(Client, CountsUntrackedFramesWithoutUsingThem) {
   std::string why;
   ASSERT_TRUE(c.connect(2.0, nullptr, why)) << why;
   ClientSnapshot snap;
-  const double t_end = snakecpp::firmware::monotonic_now() + 2.0;
-  while (snakecpp::firmware::monotonic_now() < t_end) {
+  poll_until(2.0, [&] {
     c.snapshot(snap);
-    if (snap.untracked >= 10) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+    return snap.untracked >= 10;
+  });
   EXPECT_GE(snap.untracked, 10u);
   EXPECT_FALSE(snap.valid);
   EXPECT_EQ(snap.accepted, 0u);
@@ -556,13 +561,10 @@ TEST(Client, ObservesEveryInOrderFrameTrackedOrNot) {
     });
     std::string why;
     ASSERT_TRUE(c.connect(2.0, nullptr, why)) << why;
-    const double t_end = snakecpp::firmware::monotonic_now() + 2.0;
-    std::size_t count = 0;
-    while (snakecpp::firmware::monotonic_now() < t_end && count < 20) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    poll_until(2.0, [&] {
       std::lock_guard<std::mutex> lock(m);
-      count = seen.size();
-    }
+      return seen.size() >= 20;
+    });
     ClientSnapshot snap;
     c.snapshot(snap);
     std::lock_guard<std::mutex> lock(m);
