@@ -78,6 +78,46 @@ def test_missing_config_and_bad_arguments(tmp_path, capsys):
     assert capsys.readouterr().out.strip() == "80"
 
 
+def _file_size_limit(limit):
+    """A preexec_fn: files of the child may grow to `limit` bytes; a write past it writes up to the limit and then
+    fails with EFBIG, as a disk that fills up mid-row fails with ENOSPC. SIGXFSZ is ignored (it would end the
+    child), which an exec keeps."""
+    import resource
+    import signal
+
+    def apply():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, resource.RLIM_INFINITY))
+    return apply
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="RLIMIT_FSIZE and SIGXFSZ as on Linux")
+def test_simulate_on_a_full_disk_exits_2_naming_the_log_and_keeps_its_whole_rows(tmp_path):
+    """Issue 16: the run's writes failing part-way is an error naming the file and the reason (exit 2, no
+    traceback), not a finished run, and log.csv ends with its last whole row."""
+    cfg = short_config(tmp_path)
+    run = tmp_path / "run"
+    p = subprocess.run([sys.executable, "-m", "snakecpp", "simulate", str(cfg), "--out", str(run), "--quiet"],
+                       capture_output=True, text=True, preexec_fn=_file_size_limit(20_000), timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert "Traceback" not in p.stderr
+    assert f"{run / 'log.csv'}" in p.stderr and "File too large" in p.stderr, p.stderr
+    assert not (run / "summary.json").exists()
+    text = (run / "log.csv").read_text()
+    assert 0 < len(text) <= 20_000 and text.endswith("\n")
+    rows = text.splitlines()
+    assert len(rows) > 2 and {r.count(",") for r in rows} == {rows[0].count(",")}
+    assert len(read_log(run)) == len(rows) - 1
+
+
+def test_simulate_out_an_existing_file_exits_2(tmp_path, capsys):
+    f = tmp_path / "taken"
+    f.write_text("not a run folder")
+    assert main(["simulate", str(short_config(tmp_path)), "--out", str(f), "--quiet"]) == 2
+    assert "exists and is not a directory" in capsys.readouterr().err
+    assert f.read_text() == "not a run folder"
+
+
 def test_console_script_entry_point(tmp_path):
     out = subprocess.run([sys.executable, "-m", "snakecpp", "candidates"], capture_output=True, text=True)
     assert out.returncode == 0 and out.stdout.strip() == "80"
