@@ -79,7 +79,11 @@ void bind_control(py::module_& m) {
                                        make_gains(Kp, kv, ku, km, c_phi, u_lim, redundancy, scale_redundant,
                                                   joint_limit, limit_margin, limit_gain));
            }),
-           py::arg("model"), py::arg("wheel"), SNAKECPP_GAIN_ARGS(d))
+           py::arg("model"), py::arg("wheel"), SNAKECPP_GAIN_ARGS(d),
+           (std::string("The controller of `model` (a PlanarModel) with the second control point p_k at wheel "
+                        "`wheel`, 0 <= wheel <= n - 1. ") +
+            kGainsDoc + " Raises ValueError for a wheel or a gain out of range.")
+               .c_str())
       .def_property_readonly("wheel", &TwoPointController::wheel, "wheel of the second control point")
       .def(
           "input",
@@ -144,7 +148,9 @@ void bind_control(py::module_& m) {
              }
              return PiecewiseLinearTarget(to_vector<Vector6<double>>(w0, "w0", 6), times, pts);
            }),
-           py::arg("w0"), py::arg("times"), py::arg("points"))
+           py::arg("w0"), py::arg("times"), py::arg("points"),
+           "A target from w0 (6,) = (x_h, y_h, theta_h, x_k, y_k, theta_k) [m, m, rad, m, m, rad] at t = 0 through "
+           "points[i] (k, 6) at times[i] [s] (k values, strictly increasing, > 0); constant after the last knot.")
       .def(
           "at",
           [](const PiecewiseLinearTarget& self, double t) {
@@ -178,7 +184,17 @@ void bind_control(py::module_& m) {
            py::arg("stop_weight") = p.stop_weight, py::arg("centre_weight") = p.centre_weight,
            py::arg("error_weight") = p.error_weight, py::arg("speed_weight") = p.speed_weight,
            py::arg("speed_free") = p.speed_free, py::arg("vm_floor") = p.vm_floor,
-           py::arg("vm_weight") = p.vm_weight, SNAKECPP_GAIN_ARGS(d))
+           py::arg("vm_weight") = p.vm_weight, SNAKECPP_GAIN_ARGS(d),
+           (std::string("A selector for `model` and the second control point at `wheel` that predicts each candidate "
+                        "with its own controller and simulator: steps = the horizon t_p - t_k of eq. (19) in control "
+                        "periods (0 = the paper's t_p = t_k, at most 10^4), dt the control period [s] (> 0), substeps "
+                        "RK4 steps per period; joint_weight: the worst predicted excursion beyond c_phi; stop_weight: "
+                        "the fraction of stopped steps; centre_weight: sum phi_k^2 at the horizon's end; "
+                        "error_weight [1/m]: the largest predicted position error; speed_weight [s/rad]: the mean "
+                        "joint speed beyond speed_free [rad/s]; vm_weight: the fraction of steps with V_m (eq. 17) "
+                        "below vm_floor. All weights 0 (the defaults) is the paper's selection. ") +
+            kGainsDoc)
+               .c_str())
       .def("select", selection_from_python<&Selector::select>, py::arg("t"), py::arg("head"), py::arg("phi"),
            py::arg("modes"), py::arg("target"), py::arg("n"), "(index, J): the candidate of largest predicted J.")
       .def("select_unstopped", selection_from_python<&Selector::select_unstopped>, py::arg("t"), py::arg("head"),
@@ -186,7 +202,9 @@ void bind_control(py::module_& m) {
            "(index, J): the candidate of largest J among those eq. (20) does not stop now; (-1, -inf) if none.");
 
   py::class_<KinematicSimulator>(m, "KinematicSimulator", "RK4 integration of the switched model of eq. (4).")
-      .def(py::init<const PlanarModeld&, int>(), py::arg("model"), py::arg("substeps") = 4)
+      .def(py::init<const PlanarModeld&, int>(), py::arg("model"), py::arg("substeps") = 4,
+           "RK4 of eq. (4) for `model` with `substeps` (1..1000) steps per call of step(); the head rate is the "
+           "least-squares solution of the grounded wheels' constraints, eq. (2).")
       .def(
           "step",
           [](KinematicSimulator& self, ArrayLike head, ArrayLike phi, ArrayLike u, ArrayLike grounded, double dt) {

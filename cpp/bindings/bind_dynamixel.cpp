@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "snakecpp/dynamixel/driver.hpp"
@@ -76,17 +77,27 @@ std::string quoted_bytes(const std::vector<std::uint8_t>& v) { return py::repr(t
 template <typename E>
 std::string enum_str(E e) { return py::str(py::cast(e)).cast<std::string>(); }
 
+/// py::enum_ defines __init__(value) without a docstring; this puts the same constructor (the member of that integer
+/// value, cast as py::enum_ casts it) back with one, so that help() documents every public callable.
+template <typename E>
+void document_init(py::enum_<E>& e, const char* doc) {
+  using Scalar = std::underlying_type_t<E>;
+  py::delattr(e, "__init__");
+  e.def(py::init([](Scalar v) { return static_cast<E>(v); }), py::arg("value"), doc);
+}
+
 /// The records (plain structs of the C++ headers) and their enums, bound read-only: a call returns a snapshot.
 void bind_records(py::module_& m) {
-  py::enum_<dxl::Fault>(m, "Fault", "What went wrong in a bus transaction (BusStatus.fault).")
+  document_init(py::enum_<dxl::Fault>(m, "Fault", "What went wrong in a bus transaction (BusStatus.fault).")
       .value("NONE", dxl::Fault::kNone, "a valid status packet (or none was due)")
       .value("TIMEOUT", dxl::Fault::kTimeout, "no status packet before the deadline")
       .value("CORRUPT", dxl::Fault::kCorrupt, "bytes arrived but no valid packet (CRC mismatch, garbage, truncated)")
       .value("SERVO_ERROR", dxl::Fault::kServoError, "the servo answered with an error number (BusStatus.error_code)")
       .value("BAD_REPLY", dxl::Fault::kBadReply, "a valid packet of the wrong shape (e.g. a fast reply with unexpected IDs)")
-      .value("PORT", dxl::Fault::kPort, "the serial port itself failed (an I/O error: the adapter unplugged, the device gone)");
+      .value("PORT", dxl::Fault::kPort, "the serial port itself failed (an I/O error: the adapter unplugged, the device gone)"),
+                "Fault(value): the member of integer value `value` (0 NONE .. 5 PORT, as Fault.X.value gives).");
 
-  py::enum_<dxl::ErrorCode>(m, "ErrorCode",
+  document_init(py::enum_<dxl::ErrorCode>(m, "ErrorCode",
                             "Error number of a status packet: bits 0..6 of its error byte (BusStatus.error_code).")
       .value("NONE", dxl::ErrorCode::kNone, "processed")
       .value("RESULT_FAIL", dxl::ErrorCode::kResultFail, "1: failed to process the instruction")
@@ -95,7 +106,8 @@ void bind_records(py::module_& m) {
       .value("DATA_RANGE", dxl::ErrorCode::kDataRange, "4: value outside the item's minimum/maximum")
       .value("DATA_LENGTH", dxl::ErrorCode::kDataLength, "5: data shorter than the item")
       .value("DATA_LIMIT", dxl::ErrorCode::kDataLimit, "6: value outside a limit item (e.g. Goal Velocity beyond Velocity Limit)")
-      .value("ACCESS", dxl::ErrorCode::kAccess, "7: read-only / undefined address, or EEPROM while torque is on");
+      .value("ACCESS", dxl::ErrorCode::kAccess, "7: read-only / undefined address, or EEPROM while torque is on"),
+                "ErrorCode(value): the member of error number `value` (0 NONE .. 7 ACCESS, the e-Manual's numbers).");
 
   py::class_<dxl::BusStatus>(m, "BusStatus",
       "The outcome of one bus transaction (Bus.last_status). A failed call raises BusError with `message`; an "
@@ -129,19 +141,22 @@ void bind_records(py::module_& m) {
         return "PingInfo(id=" + std::to_string(p.id) + ", model_number=" + std::to_string(p.model_number) +
                ", firmware=" + std::to_string(p.firmware) + ")"; });
 
-  py::enum_<dxl::Access>(m, "Access", "Who may write a control-table item (Item.access).")
+  document_init(py::enum_<dxl::Access>(m, "Access", "Who may write a control-table item (Item.access).")
       .value("READ", dxl::Access::kRead, "read only (R)")
-      .value("READ_WRITE", dxl::Access::kReadWrite, "read and write (RW)");
-  py::enum_<dxl::Area>(m, "Area", "Where an item lives (Item.area): EEPROM items keep their value over reboot and "
+      .value("READ_WRITE", dxl::Access::kReadWrite, "read and write (RW)"),
+                "Access(value): the member of integer value `value` (as Access.X.value gives).");
+  document_init(py::enum_<dxl::Area>(m, "Area", "Where an item lives (Item.area): EEPROM items keep their value over reboot and "
                                   "are locked while the torque is on.")
       .value("EEPROM", dxl::Area::kEeprom, "addresses 0..63")
-      .value("RAM", dxl::Area::kRam, "addresses 64 and up");
-  py::enum_<dxl::Limit>(m, "Limit", "A value check of an item that depends on other items (Data Limit Error).")
+      .value("RAM", dxl::Area::kRam, "addresses 64 and up"),
+                "Area(value): the member of integer value `value` (as Area.X.value gives).");
+  document_init(py::enum_<dxl::Limit>(m, "Limit", "A value check of an item that depends on other items (Data Limit Error).")
       .value("NONE", dxl::Limit::kNone, "only the static range")
       .value("VELOCITY", dxl::Limit::kVelocity, "|value| <= Velocity Limit (44)")
       .value("POSITION", dxl::Limit::kPosition, "Min Position Limit (52) <= value <= Max Position Limit (48) in position mode")
       .value("CURRENT", dxl::Limit::kCurrent, "|value| <= Current Limit (38)")
-      .value("PWM", dxl::Limit::kPwm, "|value| <= PWM Limit (36)");
+      .value("PWM", dxl::Limit::kPwm, "|value| <= PWM Limit (36)"),
+                "Limit(value): the member of integer value `value` (as Limit.X.value gives).");
 
   py::class_<dxl::Item>(m, "Item", "One item of the XH430-V350-R control table (ROBOTIS e-Manual). Values are raw, "
                                    "in the item's `unit`.")
@@ -276,7 +291,10 @@ dxl::FaultConfig fault_config(const std::vector<std::string>& specs, std::uint64
 void bind_dynamixel(py::module_& parent) {
   py::module_ m = parent.def_submodule(
       "dynamixel", "Dynamixel Protocol 2.0: packets, the XH430-V350-R control table, the bus driver, the emulated bus.");
-  py::register_exception<BusErrorCxx>(m, "BusError", PyExc_RuntimeError);
+  py::register_exception<BusErrorCxx>(m, "BusError", PyExc_RuntimeError).attr("__doc__") =
+      "A failed bus transaction (a RuntimeError): the message names the servo and the fault (timeout, corrupt "
+      "reply, servo error number, port I/O error); Bus.last_status holds the whole BusStatus. An alert bit alone "
+      "does not raise.";
   m.attr("BROADCAST_ID") = dxl::kBroadcastId;
   m.attr("MODEL_NUMBER") = dxl::xh430::kModelNumber;
   m.attr("POSITION_CENTER") = dxl::xh430::kPositionCenter;
@@ -285,32 +303,46 @@ void bind_dynamixel(py::module_& parent) {
   // ---- packets ----
   m.def("crc16", [](const py::bytes& b) { const auto v = from_bytes(b); return dxl::crc16(v.data(), v.size()); },
         py::arg("data"), "CRC-16 of Protocol 2.0 (polynomial 0x8005, initial 0).");
-  m.def("ping_packet", [](int id) { std::vector<std::uint8_t> w; dxl::encode_ping(w, to_id(id)); return to_bytes(w); }, py::arg("id"));
+  m.def("ping_packet", [](int id) { std::vector<std::uint8_t> w; dxl::encode_ping(w, to_id(id)); return to_bytes(w); }, py::arg("id"),
+        "Ping (0x01) instruction packet for servo `id` (0..252, or 254 = broadcast: every servo answers in ID "
+        "order), as bytes on the wire.");
   m.def("read_packet", [](int id, long address, long length) {
         std::vector<std::uint8_t> w; dxl::encode_read(w, to_id(id), to_u16(address, "address"), to_u16(length, "length")); return to_bytes(w); },
-        py::arg("id"), py::arg("address"), py::arg("length"));
+        py::arg("id"), py::arg("address"), py::arg("length"),
+        "Read (0x02) instruction packet: `length` bytes from control-table `address` (0..65535 each) of servo `id`.");
   m.def("write_packet", [](int id, long address, const py::bytes& data) {
         std::vector<std::uint8_t> w; const auto d = from_bytes(data);
         dxl::encode_write(w, to_id(id), to_u16(address, "address"), d.data(), d.size()); return to_bytes(w); },
-        py::arg("id"), py::arg("address"), py::arg("data"));
+        py::arg("id"), py::arg("address"), py::arg("data"),
+        "Write (0x03) instruction packet: the bytes `data` (little-endian, as the table stores them) at `address` "
+        "of servo `id`.");
   m.def("reg_write_packet", [](int id, long address, const py::bytes& data) {
         std::vector<std::uint8_t> w; const auto d = from_bytes(data);
         dxl::encode_reg_write(w, to_id(id), to_u16(address, "address"), d.data(), d.size()); return to_bytes(w); },
-        py::arg("id"), py::arg("address"), py::arg("data"));
-  m.def("action_packet", [](int id) { std::vector<std::uint8_t> w; dxl::encode_action(w, to_id(id)); return to_bytes(w); }, py::arg("id") = 254);
-  m.def("reboot_packet", [](int id) { std::vector<std::uint8_t> w; dxl::encode_reboot(w, to_id(id)); return to_bytes(w); }, py::arg("id"));
+        py::arg("id"), py::arg("address"), py::arg("data"),
+        "Reg Write (0x04) instruction packet: like write_packet, but the servo holds the write until an Action.");
+  m.def("action_packet", [](int id) { std::vector<std::uint8_t> w; dxl::encode_action(w, to_id(id)); return to_bytes(w); }, py::arg("id") = 254,
+        "Action (0x05) instruction packet: execute the registered writes (default: broadcast, no reply).");
+  m.def("reboot_packet", [](int id) { std::vector<std::uint8_t> w; dxl::encode_reboot(w, to_id(id)); return to_bytes(w); }, py::arg("id"),
+        "Reboot (0x08) instruction packet for servo `id`.");
   m.def("factory_reset_packet", [](int id, int option) {
         if (option != 0xFF && option != 1 && option != 2) throw std::invalid_argument("option = " + std::to_string(option) + " is out of range: need 0xFF, 0x01 or 0x02");
         std::vector<std::uint8_t> w; dxl::encode_factory_reset(w, to_id(id), static_cast<dxl::ResetOption>(option)); return to_bytes(w); },
-        py::arg("id"), py::arg("option"));
+        py::arg("id"), py::arg("option"),
+        "Factory Reset (0x06) instruction packet; option 0xFF resets everything (ID becomes 1; ignored for the "
+        "broadcast ID), 0x01 all but the ID, 0x02 all but the ID and the baud rate.");
   m.def("sync_read_packet", [](long address, long length, const std::vector<int>& ids, bool fast) {
         std::vector<std::uint8_t> w; const auto v = to_ids(ids);
         dxl::encode_sync_read(w, to_u16(address, "address"), to_u16(length, "length"), v.data(), v.size(), fast); return to_bytes(w); },
-        py::arg("address"), py::arg("length"), py::arg("ids"), py::arg("fast") = false);
+        py::arg("address"), py::arg("length"), py::arg("ids"), py::arg("fast") = false,
+        "Sync Read (0x82; fast=True: Fast Sync Read, 0x8A) instruction packet, broadcast: `length` bytes at "
+        "`address` from each servo of `ids` (0..252).");
   m.def("fast_sync_read_packet", [](long address, long length, const std::vector<int>& ids) {
         std::vector<std::uint8_t> w; const auto v = to_ids(ids);
         dxl::encode_fast_sync_read(w, to_u16(address, "address"), to_u16(length, "length"), v.data(), v.size()); return to_bytes(w); },
-        py::arg("address"), py::arg("length"), py::arg("ids"));
+        py::arg("address"), py::arg("length"), py::arg("ids"),
+        "Fast Sync Read (0x8A) instruction packet: sync_read_packet(address, length, ids, fast=True). All servos "
+        "answer in one status packet with ID 254.");
   m.def("sync_write_packet", [](long address, long length, const std::vector<std::pair<int, py::bytes>>& data) {
         std::vector<std::uint8_t> w, ids, all;
         for (const auto& p : data) {
@@ -337,7 +369,9 @@ void bind_dynamixel(py::module_& parent) {
   m.def("status_packet", [](int id, int error, const py::bytes& data) {
         std::vector<std::uint8_t> w; const auto d = from_bytes(data);
         dxl::encode_status(w, to_id(id), static_cast<std::uint8_t>(error & 0xFF), d.data(), d.size()); return to_bytes(w); },
-        py::arg("id"), py::arg("error"), py::arg("data") = py::bytes());
+        py::arg("id"), py::arg("error"), py::arg("data") = py::bytes(),
+        "Status packet (0x55) as servo `id` sends it: error byte `error` (alert bit 0x80 | error number 0..7), "
+        "then `data`. What the emulator and tests answer with.");
   m.def("parse", [](const py::bytes& stream) {
         const auto v = from_bytes(stream);
         dxl::Parser p(65535);
@@ -374,17 +408,28 @@ void bind_dynamixel(py::module_& parent) {
              return b;
            }),
            py::arg("port"), py::arg("baud") = 57600, py::arg("latency_allowance") = 0.004, py::arg("retries") = 2,
-           py::arg("return_delay") = 0.0, py::arg("status_return_level") = 2, py::arg("low_latency") = true)
-      .def("close", [](PyBus& b) { b.bus.close(); })
-      .def_property_readonly("port", [](PyBus& b) { return b.bus.port().path(); })
-      .def_property("baud", [](PyBus& b) { return b.bus.port().baud(); }, [](PyBus& b, int baud) { b.bus.port().set_baud(baud); })
-      .def_property_readonly("low_latency", [](PyBus& b) { return b.bus.port().low_latency(); })
-      .def_property_readonly("latency_timer_ms", [](PyBus& b) { return b.bus.port().latency_timer_ms(); })
-      .def_property_readonly("bytes_written", [](PyBus& b) { return b.bus.port().bytes_written(); })
-      .def_property_readonly("bytes_read", [](PyBus& b) { return b.bus.port().bytes_read(); })
+           py::arg("return_delay") = 0.0, py::arg("status_return_level") = 2, py::arg("low_latency") = true,
+           "Opens `port` (a serial device or the emulator's pty) at `baud` [bit/s], which must be the servos' Baud "
+           "Rate. latency_allowance [s] (0..1) is added to every reply timeout for the OS and a USB adapter's "
+           "latency timer; retries: extra attempts after a transient fault (0 = none); return_delay [s]: the "
+           "servos' Return Delay Time (9), added per reply; status_return_level: the servos' Status Return Level "
+           "(68): 2 all answer, 1 reads only, 0 ping only; low_latency: ask the driver for ASYNC_LOW_LATENCY (FTDI: "
+           "a 1 ms latency timer).")
+      .def("close", [](PyBus& b) { b.bus.close(); }, "Closes the port.")
+      .def_property_readonly("port", [](PyBus& b) { return b.bus.port().path(); }, "the device path it opened")
+      .def_property("baud", [](PyBus& b) { return b.bus.port().baud(); }, [](PyBus& b, int baud) { b.bus.port().set_baud(baud); },
+                    "the port's baud rate [bit/s]; setting it changes the port's rate (not the servos')")
+      .def_property_readonly("low_latency", [](PyBus& b) { return b.bus.port().low_latency(); },
+                             "whether the driver accepted the low-latency flag (False on a pty)")
+      .def_property_readonly("latency_timer_ms", [](PyBus& b) { return b.bus.port().latency_timer_ms(); },
+                             "a USB-serial adapter's latency timer [ms] (sysfs), -1 if it has none (pty, UART)")
+      .def_property_readonly("bytes_written", [](PyBus& b) { return b.bus.port().bytes_written(); },
+                             "bytes written since open")
+      .def_property_readonly("bytes_read", [](PyBus& b) { return b.bus.port().bytes_read(); }, "bytes read since open")
       .def_property_readonly("last_status", [](PyBus& b) { return b.last; },
                              "BusStatus of the last call (also of one that raised BusError).")
-      .def_property_readonly("last_sent", [](PyBus& b) { return to_bytes(b.bus.last_sent()); })
+      .def_property_readonly("last_sent", [](PyBus& b) { return to_bytes(b.bus.last_sent()); },
+                             "the last instruction packet sent, as bytes on the wire (stuffed)")
       .def_property_readonly("stats", [](PyBus& b) { return dxl::BusStats(b.bus.stats()); },
                              "BusStats: a snapshot of the counters.")
       .def("ping", [](PyBus& b, int id) {
@@ -416,11 +461,15 @@ void bind_dynamixel(py::module_& parent) {
       .def("read_bytes", [](PyBus& b, int id, long address, long length) {
             std::vector<std::uint8_t> out(to_u16(length, "length")); const auto i = to_id(id); const auto a = to_u16(address, "address");
             { py::gil_scoped_release r; b.check(b.bus.read(i, a, static_cast<std::uint16_t>(out.size()), out.data())); }
-            return to_bytes(out); }, py::arg("id"), py::arg("address"), py::arg("length"))
+            return to_bytes(out); }, py::arg("id"), py::arg("address"), py::arg("length"),
+           "Read `length` raw bytes at control-table `address` of servo `id` (little-endian, unchecked against the "
+           "table); returns bytes or raises BusError.")
       .def("write_bytes", [](PyBus& b, int id, long address, const py::bytes& data) {
             const auto d = from_bytes(data); const auto i = to_id(id); const auto a = to_u16(address, "address");
             { py::gil_scoped_release r; b.check(b.bus.write(i, a, d.data(), static_cast<std::uint16_t>(d.size()))); } },
-           py::arg("id"), py::arg("address"), py::arg("data"))
+           py::arg("id"), py::arg("address"), py::arg("data"),
+           "Write the raw bytes `data` at `address` of servo `id` (no range check: write() checks by item); "
+           "raises BusError.")
       .def("map_indirect", [](PyBus& b, int id, int first, const std::string& name) {
             const dxl::Item& it = dxl::xh430::item(name); const auto i = to_id(id);
             py::gil_scoped_release r; b.check(b.bus.map_indirect(i, first, it.address, it.size)); },
@@ -430,13 +479,19 @@ void bind_dynamixel(py::module_& parent) {
             const dxl::Item& it = dxl::xh430::item(name); dxl::xh430::check_range(it, value);
             std::uint8_t d[4]; dxl::put_le(d, static_cast<std::uint32_t>(value), it.size); const auto i = to_id(id);
             { py::gil_scoped_release r; b.check(b.bus.reg_write(i, it.address, d, it.size)); } },
-           py::arg("id"), py::arg("name"), py::arg("value"))
-      .def("action", [](PyBus& b, int id) { const auto i = to_id(id); py::gil_scoped_release r; b.check(b.bus.action(i)); }, py::arg("id") = 254)
-      .def("reboot", [](PyBus& b, int id) { const auto i = to_id(id); py::gil_scoped_release r; b.check(b.bus.reboot(i)); }, py::arg("id"))
+           py::arg("id"), py::arg("name"), py::arg("value"),
+           "Reg Write of one item by name (range-checked first): the servo holds it until action(); raises BusError.")
+      .def("action", [](PyBus& b, int id) { const auto i = to_id(id); py::gil_scoped_release r; b.check(b.bus.action(i)); }, py::arg("id") = 254,
+           "Action: the servos execute their registered writes (reg_write); default broadcast, which gets no reply.")
+      .def("reboot", [](PyBus& b, int id) { const auto i = to_id(id); py::gil_scoped_release r; b.check(b.bus.reboot(i)); }, py::arg("id"),
+           "Reboot servo `id`: clears its hardware errors; RAM items return to their defaults, torque off. The "
+           "servo hears nothing while it boots (about 0.4 s).")
       .def("factory_reset", [](PyBus& b, int id, int option) {
             if (option != 0xFF && option != 1 && option != 2) throw std::invalid_argument("option = " + std::to_string(option) + " is out of range: need 0xFF, 0x01 or 0x02");
             const auto i = to_id(id); py::gil_scoped_release r; b.check(b.bus.factory_reset(i, static_cast<dxl::ResetOption>(option))); },
-           py::arg("id"), py::arg("option") = 2)
+           py::arg("id"), py::arg("option") = 2,
+           "Factory Reset of servo `id`: option 0xFF everything (ID becomes 1), 0x01 all but the ID, 0x02 (default) "
+           "all but the ID and the baud rate; raises BusError.")
       .def("sync_read", [](PyBus& b, const std::vector<int>& ids, const std::string& name, bool fast) {
             const dxl::Item& it = dxl::xh430::item(name); const auto v = to_ids(ids);
             std::vector<std::uint8_t> out(v.size() * it.size);
@@ -456,7 +511,9 @@ void bind_dynamixel(py::module_& parent) {
             py::dict d;
             for (std::size_t k = 0; k < v.size(); ++k) d[py::int_(v[k])] = py::bytes(reinterpret_cast<const char*>(out.data() + k * n), n);
             return d; },
-           py::arg("ids"), py::arg("address"), py::arg("length"), py::arg("fast") = false)
+           py::arg("ids"), py::arg("address"), py::arg("length"), py::arg("fast") = false,
+           "Sync Read (fast=True: Fast Sync Read) of `length` raw bytes at `address` from every servo of `ids`: "
+           "{id: bytes}; raises BusError naming a servo that did not answer.")
       .def("sync_write", [](PyBus& b, const std::string& name, const std::map<int, long long>& values) {
             const dxl::Item& it = dxl::xh430::item(name);
             std::vector<std::uint8_t> ids, data(values.size() * it.size);
@@ -474,28 +531,42 @@ void bind_dynamixel(py::module_& parent) {
   py::class_<dxl::SyncReadGroup>(m, "SyncReadGroup", "Per-cycle Fast Sync Read of a range, falling back to Sync Read.")
       .def(py::init([](long address, long length, const std::vector<int>& ids, bool prefer_fast) {
              return dxl::SyncReadGroup(to_u16(address, "address"), to_u16(length, "length"), to_ids(ids), prefer_fast); }),
-           py::arg("address"), py::arg("length"), py::arg("ids"), py::arg("prefer_fast") = true)
-      .def("read", [](dxl::SyncReadGroup& g, PyBus& b) { py::gil_scoped_release r; b.check(g.read(b.bus)); }, py::arg("bus"))
+           py::arg("address"), py::arg("length"), py::arg("ids"), py::arg("prefer_fast") = true,
+           "A group reading `length` bytes at `address` (e.g. 128, 8: Present Velocity and Present Position) from "
+           "`ids`; prefer_fast: try Fast Sync Read first. Buffers are allocated here, once.")
+      .def("read", [](dxl::SyncReadGroup& g, PyBus& b) { py::gil_scoped_release r; b.check(g.read(b.bus)); }, py::arg("bus"),
+           "One read on `bus`: Fast Sync Read, falling back to Sync Read when it fails (after 3 consecutive fast "
+           "failures the plain read survived, fast reads are given up). Raises BusError naming the missing servo; the servos that did "
+           "answer are still updated.")
       .def("value", [](const dxl::SyncReadGroup& g, int id, const std::string& name) {
             const auto& ids = g.ids();
             for (std::size_t k = 0; k < ids.size(); ++k) if (ids[k] == id) return g.value(k, dxl::xh430::item(name));
             throw std::invalid_argument("servo id " + std::to_string(id) + " is not in this group"); },
-           py::arg("id"), py::arg("name"))
-      .def_property_readonly("last_was_fast", &dxl::SyncReadGroup::last_was_fast)
-      .def_property_readonly("uses_fast", &dxl::SyncReadGroup::uses_fast)
-      .def_property_readonly("fallbacks", &dxl::SyncReadGroup::fallbacks);
+           py::arg("id"), py::arg("name"),
+           "The raw value of item `name` of servo `id` from the last read (signed where the item is); ValueError "
+           "for a servo not in the group or an item outside the group's range.")
+      .def_property_readonly("last_was_fast", &dxl::SyncReadGroup::last_was_fast,
+                             "whether the last successful read was a Fast Sync Read")
+      .def_property_readonly("uses_fast", &dxl::SyncReadGroup::uses_fast, "whether fast reads are still tried")
+      .def_property_readonly("fallbacks", &dxl::SyncReadGroup::fallbacks,
+                             "how often a fast read failed and the plain Sync Read was used");
 
   py::class_<dxl::SyncWriteGroup>(m, "SyncWriteGroup", "Per-cycle Sync Write of one item to many servos.")
       .def(py::init([](const std::string& name, const std::vector<int>& ids) {
              const dxl::Item& it = dxl::xh430::item(name);
              return dxl::SyncWriteGroup(it.address, it.size, to_ids(ids)); }),
-           py::arg("name"), py::arg("ids"))
+           py::arg("name"), py::arg("ids"),
+           "A group writing item `name` (e.g. 'Goal Velocity') to `ids` with one Sync Write per write(); the "
+           "buffer is allocated here, once.")
       .def("set", [](dxl::SyncWriteGroup& g, int id, const std::string& name, long long value) {
             const auto& ids = g.ids();
             for (std::size_t k = 0; k < ids.size(); ++k) if (ids[k] == id) return g.set(k, dxl::xh430::item(name), value);
             throw std::invalid_argument("servo id " + std::to_string(id) + " is not in this group"); },
-           py::arg("id"), py::arg("name"), py::arg("value"))
-      .def("write", [](dxl::SyncWriteGroup& g, PyBus& b) { py::gil_scoped_release r; b.check(g.write(b.bus)); }, py::arg("bus"));
+           py::arg("id"), py::arg("name"), py::arg("value"),
+           "Set servo `id`'s raw value of the group's item `name`, checked against the item's range first (a Sync "
+           "Write gets no reply, so a refused value is caught only here); ValueError if out of range.")
+      .def("write", [](dxl::SyncWriteGroup& g, PyBus& b) { py::gil_scoped_release r; b.check(g.write(b.bus)); }, py::arg("bus"),
+           "Send the Sync Write of every servo's value on `bus` (one packet, no reply).");
 
   // ---- emulator ----
   py::class_<dxl::Emulator, std::shared_ptr<dxl::Emulator>>(m, "Emulator",
@@ -524,13 +595,16 @@ void bind_dynamixel(py::module_& parent) {
            "bauds: {id: bit/s} for servos that start at another rate than baud (they answer only at theirs); "
            "reboot_time: seconds a rebooted servo hears nothing while it boots (a real one: about 0.4 s).")
       .def_property_readonly("port", &dxl::Emulator::port_path, "Device path of the pty.")
-      .def_property_readonly("time", &dxl::Emulator::time)
-      .def_property_readonly("virtual_time", &dxl::Emulator::virtual_time)
+      .def_property_readonly("time", &dxl::Emulator::time,
+                             "emulator time [s]: the sum of advance() steps (virtual) or the time since start (real)")
+      .def_property_readonly("virtual_time", &dxl::Emulator::virtual_time,
+                             "whether time is virtual (moves only with advance())")
       .def("advance", [](dxl::Emulator& e, double dt) { py::gil_scoped_release r; e.advance(dt); }, py::arg("dt"),
            "Virtual time only: apply pending requests, then move the servos by dt seconds.")
       .def("state", &dxl::Emulator::state, py::arg("id"), "ServoState of servo `id`; ValueError if there is none.")
       .def("states", &dxl::Emulator::states, "ServoState of every servo, in chain order.")
-      .def("set_position", &dxl::Emulator::set_position, py::arg("id"), py::arg("rad"))
+      .def("set_position", &dxl::Emulator::set_position, py::arg("id"), py::arg("rad"),
+           "Place servo `id`'s output at `rad` [rad] (0 = position 2048), at rest: for setting up an initial shape.")
       .def("set_output", &dxl::Emulator::set_output, py::arg("id"), py::arg("rad"), py::arg("rad_s"),
            "Servo `id`'s output at servo angle `rad` moving at `rad_s`, as a plant outside the emulator measured it "
            "(hardware in the loop): Present Position / Velocity report it, quantised as a servo does.")
@@ -542,15 +616,21 @@ void bind_dynamixel(py::module_& parent) {
            "Lock-step: every Sync Write closes a gate; the instructions after it wait until open_gate().")
       .def("open_gate", [](dxl::Emulator& e) { py::gil_scoped_release r; e.open_gate(); },
            "Opens the gate of gate_on_sync_write and answers what waited behind it.")
-      .def("set_absent", &dxl::Emulator::set_absent, py::arg("id"), py::arg("absent") = true)
-      .def("inject_hardware_error", &dxl::Emulator::inject_hardware_error, py::arg("id"), py::arg("bits") = 0x20)
+      .def("set_absent", &dxl::Emulator::set_absent, py::arg("id"), py::arg("absent") = true,
+           "Take servo `id` off the bus (absent=True: it answers nothing) or put it back (False).")
+      .def("inject_hardware_error", &dxl::Emulator::inject_hardware_error, py::arg("id"), py::arg("bits") = 0x20,
+           "Raise Hardware Error Status (70) bits on servo `id` now (default 0x20, Overload Error): its status "
+           "packets carry the alert bit, and the bits Shutdown (63) selects turn the torque off, until a reboot.")
       .def("inject", [](dxl::Emulator& e, const std::string& kind, int count) { e.inject(fault_kind(kind), count); },
            py::arg("kind"), py::arg("count") = 1,
            "Apply 'drop', 'crc', 'garbage' or 'late' to the next `count` replies, or 'rxcrc' to the next instructions.")
       .def("set_faults", [](dxl::Emulator& e, const std::vector<std::string>& faults, std::uint64_t seed) { e.set_faults(fault_config(faults, seed)); },
-           py::arg("faults"), py::arg("seed") = 1)
+           py::arg("faults"), py::arg("seed") = 1,
+           "Replace the fault injection with `faults` (specs as the constructor's) and the random seed; ValueError "
+           "for a probability outside [0, 1].")
       .def_property_readonly("stats", &dxl::Emulator::stats, "EmulatorStats: a snapshot of the counters.")
-      .def("stop", [](dxl::Emulator& e) { py::gil_scoped_release r; e.stop(); })
+      .def("stop", [](dxl::Emulator& e) { py::gil_scoped_release r; e.stop(); },
+           "Stop serving and close the pty (idempotent; leaving a `with` block does it too).")
       .def("__enter__", [](std::shared_ptr<dxl::Emulator> e) { return e; })
       .def("__exit__", [](dxl::Emulator& e, py::object, py::object, py::object) { py::gil_scoped_release r; e.stop(); });
 }

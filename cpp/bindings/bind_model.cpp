@@ -14,9 +14,11 @@ void bind_model(py::module_& m) {
         "Angles wrapped to (-pi, pi] (math/angles.hpp), element-wise.");
 
   py::class_<PlanarModeld>(m, "PlanarModel", "Planar kinematic model (Section III): n wheels, 2n links of length l.")
-      .def(py::init<int, double>(), py::arg("n"), py::arg("link_length"))
-      .def_property_readonly("n", &PlanarModeld::n)
-      .def_property_readonly("link_length", &PlanarModeld::link_length)
+      .def(py::init<int, double>(), py::arg("n"), py::arg("link_length"),
+           "The model of n wheels (4 <= n <= MAX_WHEELS) and 2n links of length link_length l [m] (> 0, finite); "
+           "raises ValueError otherwise.")
+      .def_property_readonly("n", &PlanarModeld::n, "number of wheels n")
+      .def_property_readonly("link_length", &PlanarModeld::link_length, "link length l [m]")
       .def(
           "wheel_poses",
           [](const PlanarModeld& self, ArrayLike head, ArrayLike phi) {

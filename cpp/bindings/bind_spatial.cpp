@@ -22,15 +22,21 @@ void bind_spatial(py::module_& parent) {
 
   py::class_<SpatialModeld>(m, "SpatialModel",
                             "3D model: n wheels, link length l, n_h pitch joints raising the head, n_t the tail.")
-      .def(py::init<int, double, int, int>(), py::arg("n"), py::arg("link_length"), py::arg("n_h"), py::arg("n_t"))
-      .def_property_readonly("n", &SpatialModeld::n)
-      .def_property_readonly("link_length", &SpatialModeld::link_length)
-      .def_property_readonly("n_h", &SpatialModeld::n_h)
-      .def_property_readonly("n_t", &SpatialModeld::n_t)
-      .def_property_readonly("n_s", &SpatialModeld::n_s)
-      .def_property_readonly("n_j", &SpatialModeld::n_j)
-      .def_property_readonly("first_ground_wheel", &SpatialModeld::first_ground_wheel)
-      .def_property_readonly("last_ground_wheel", &SpatialModeld::last_ground_wheel)
+      .def(py::init<int, double, int, int>(), py::arg("n"), py::arg("link_length"), py::arg("n_h"), py::arg("n_t"),
+           "The 3D model of the appendix (eqs. 22-25): n wheels (4..MAX_WHEELS), link length l [m] (> 0), n_h pitch "
+           "joints raising the head and n_t raising the tail (the paper's n - n_s); the grounded middle must keep "
+           "at least 3 wheels. phi_bar has n_j = n + n_h + n_t entries: yaw 0..n-1, head pitch, tail pitch "
+           "(docs/spatial_model.md). Raises ValueError naming the argument.")
+      .def_property_readonly("n", &SpatialModeld::n, "number of wheels n")
+      .def_property_readonly("link_length", &SpatialModeld::link_length, "link length l [m]")
+      .def_property_readonly("n_h", &SpatialModeld::n_h, "pitch joints raising the head (the paper's n_h)")
+      .def_property_readonly("n_t", &SpatialModeld::n_t, "pitch joints raising the tail (n - n_s)")
+      .def_property_readonly("n_s", &SpatialModeld::n_s, "the paper's n_s (1-based first tail pitch joint): n - n_t")
+      .def_property_readonly("n_j", &SpatialModeld::n_j, "entries of phi_bar: n + n_h + n_t")
+      .def_property_readonly("first_ground_wheel", &SpatialModeld::first_ground_wheel,
+                             "first wheel of the grounded middle g0 (0-based): max(n_h - 1, 0)")
+      .def_property_readonly("last_ground_wheel", &SpatialModeld::last_ground_wheel,
+                             "last wheel of the grounded middle g1 (0-based): n - 1 - n_t")
       .def("pitch_column", &SpatialModeld::pitch_column, py::arg("i"),
            "Column of pitch joint i (0-based) in phi_bar, -1 if held at 0.")
       .def(
@@ -123,7 +129,10 @@ void bind_spatial(py::module_& parent) {
   bind_control_input<12>(m, "ControlInput");
 
   py::class_<SpatialController>(m, "SpatialController", "The controller of eq. (9) on the 3D model.")
-      .def(py::init<const SpatialModeld&, const SpatialGains&>(), py::arg("model"), py::arg("gains"))
+      .def(py::init<const SpatialModeld&, const SpatialGains&>(), py::arg("model"), py::arg("gains"),
+           "The controller of `model` with `gains` (a spatial.SpatialGains: K_p of 12 values [1/s], k_v, k_u of "
+           "eq. (12), k_m of eq. (17), c_phi of eq. (13) [rad], u_lim of eq. (20) [rad/s]). Raises ValueError on a "
+           "gain out of range.")
       .def(
           "input",
           [](SpatialController& c, ArrayLike head, ArrayLike q, ArrayLike g, ArrayLike w_d, ArrayLike w_d_dot) {
@@ -161,7 +170,10 @@ void bind_spatial(py::module_& parent) {
 
   py::class_<SpatialSimulator>(m, "SpatialSimulator", "RK4 kinematic simulator of the 3D model.")
       .def(py::init<const SpatialModeld&, int, bool>(), py::arg("model"), py::arg("substeps") = 4,
-           py::arg("project") = true)
+           py::arg("project") = true,
+           "RK4 of eq. (22) with `substeps` (1..1000) steps per call of step(); the head rate is the least-squares "
+           "solution of the constraints. project: after each substep put the middle back on the floor (the "
+           "largest correction is max_drift).")
       .def(
           "step",
           [](SpatialSimulator& s, ArrayLike head, ArrayLike q, ArrayLike u, ArrayLike g, double dt) {
@@ -172,7 +184,9 @@ void bind_spatial(py::module_& parent) {
           },
           py::arg("head"), py::arg("phi_bar"), py::arg("u"), py::arg("grounded"), py::arg("dt"),
           "(head, phi_bar, slip) after dt with u held.")
-      .def_property_readonly("max_drift", &SpatialSimulator::max_drift);
+      .def_property_readonly("max_drift", &SpatialSimulator::max_drift,
+                             "the largest projection correction so far (the integration's drift off the floor) "
+                             "[m or rad]");
 
   py::class_<SpatialTarget>(m, "Target", "The 3D target of eq. (25): twelve entries, angles along the shorter way.")
       .def(

@@ -149,6 +149,11 @@ void bind_loop(py::module_& m, const char* doc_model) {
   using Kin = KinematicEngine<Model>;
   const int W = Traits::kW;
   (void)W;
+  // The shapes the docstrings name, per model (model_traits.hpp).
+  const bool planar = std::is_same_v<Model, PlanarModeld>;
+  const std::string head_doc = planar ? "head (3,) p_h = (x_h, y_h, theta_h) [m, m, rad]"
+                                      : "head (6,) p_bar_h = (x, y, z, roll, pitch, yaw) [m, rad]";
+  const std::string joints_doc = planar ? "joints (n,) yaw angles phi [rad]" : "joints (2n - 1,) phi_bar [rad]";
 
   py::class_<Loop>(m, "ControlLoop",
                    (std::string("The control loop of the ") + doc_model +
@@ -159,13 +164,20 @@ void bind_loop(py::module_& m, const char* doc_model) {
              if constexpr (std::is_same_v<Model, PlanarModeld>) return new Loop(planar_loop_spec(cfg));
              else return new Loop(spatial_loop_spec(cfg));
            }),
-           py::arg("config"))
-      .def_property_readonly("model", &Loop::model, py::return_value_policy::reference_internal)
+           py::arg("config"),
+           (std::string("The loop of a ") + doc_model + " config (a Config from load_config): the model of [robot]" +
+            (planar ? "" : " and [spatial]") + ", the gains and timing of [control], the candidates of [modes], "
+            "the target of [target] from [initial]. Raises naming the key when a value is out of range or the "
+            "config is of the other model.")
+               .c_str())
+      .def_property_readonly("model", &Loop::model, py::return_value_policy::reference_internal,
+                             "the controller's model (a view into the loop)")
       .def_property_readonly("wheel", &Loop::wheel, "wheel of the second control point (0-based)")
       .def_property_readonly("modes", [](const Loop& l) { return from_modes(l.modes(), Traits::wheel_count(l.model())); },
                              "the candidates: bool (count, n), true = grounded")
       .def_property_readonly("steps_per_mode", &Loop::steps_per_mode, "round(t_sigma / dt)")
-      .def_property_readonly("target", &Loop::target, py::return_value_policy::reference_internal)
+      .def_property_readonly("target", &Loop::target, py::return_value_policy::reference_internal,
+                             "the target w_d(t) the loop tracks (a view into the loop)")
       .def_property_readonly("support_fallbacks", [](const Loop& l) { return l.filter().fallbacks(); },
                              "selections at which no candidate passed the support condition")
       .def_property_readonly("support_filtered_out", [](const Loop& l) { return l.filter().filtered_out(); },
@@ -194,7 +206,9 @@ void bind_loop(py::module_& m, const char* doc_model) {
       "Base of an engine written in Python: override measure() -> (head, joints), apply(u, grounded, dt) -> slip "
       "[m/s], and optionally extra_columns() -> [names], extras() -> [values], measures_point(), measure_point().")
       .def(py::init<int>(), py::arg("wheels"), "wheels: the robot's wheel count (grounded masks have this size)")
-      .def("extra_columns", &Eng::extra_columns);
+      .def("extra_columns", &Eng::extra_columns,
+           "Names of the engine's extra log columns, after the standard ones (docs/logs.md); the base has none. "
+           "Override it together with extras(), which returns one value per name each step.");
 
   py::class_<Kin, Eng>(m, "KinematicEngine",
                        "The embedded default: the kinematic simulator with the [mocap] and [engine] imperfections of "
@@ -202,14 +216,20 @@ void bind_loop(py::module_& m, const char* doc_model) {
       .def(py::init([](const Loop& loop, const config::Config& cfg) {
              return new Kin(loop.model(), loop.initial_state(), kinematic_engine_options(cfg), cfg.control.dt);
            }),
-           py::arg("loop"), py::arg("config"))
+           py::arg("loop"), py::arg("config"),
+           "The simulated robot of `loop`'s model at the loop's initial state, with the imperfections of `config` "
+           "([mocap] noise_position [m], noise_yaw [rad], latency [s] <= [control] dt, seed; [engine] "
+           "link_length_error [m]); [engine] friction_scale or mass_scale other than 1 is refused (MuJoCo only).")
       .def("measure",
            [](Kin& e) {
              typename Traits::Head h;
              typename Traits::Joints q;
              e.measure(h, q);
              return py::make_tuple(Eigen::VectorXd(h), Eigen::VectorXd(q));
-           })
+           },
+           ("(head, joints): what the controller sees now, " + head_doc + " with the [mocap] noise and latency, " +
+            joints_doc + " (the encoders are exact).")
+               .c_str())
       .def(
           "apply",
           [](Kin& e, ArrayLike u, ArrayLike grounded, double dt) {

@@ -17,7 +17,9 @@ class PlanarModel:
     Planar kinematic model (Section III): n wheels, 2n links of length l.
     """
     def __init__(self, n: typing.SupportsInt | typing.SupportsIndex, link_length: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
+        """
+        The model of n wheels (4 <= n <= MAX_WHEELS) and 2n links of length link_length l [m] (> 0, finite); raises ValueError otherwise.
+        """
     def body_lines(self, heads: numpy.typing.ArrayLike, phis: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
         """
         The body's centre line at every row: (K, n + 2, 2), head tip, yaw joints 0..n-1, tail wheel, from heads (K, 3) and phis (K, n) (a whole log at once).
@@ -52,10 +54,14 @@ class PlanarModel:
         """
     @property
     def link_length(self) -> float:
-        ...
+        """
+        link length l [m]
+        """
     @property
     def n(self) -> int:
-        ...
+        """
+        number of wheels n
+        """
 class ConfigKey:
     """
     One key of the config schema.
@@ -64,16 +70,24 @@ class ConfigKey:
         ...
     @property
     def allowed(self) -> str:
-        ...
+        """
+        the allowed values as text
+        """
     @property
     def default(self) -> str:
-        ...
+        """
+        the default as text ('' = none: required or absent)
+        """
     @property
     def doc(self) -> str:
-        ...
+        """
+        what it means, with its unit
+        """
     @property
     def key(self) -> str:
-        ...
+        """
+        the key, e.g. 'kv'
+        """
     @property
     def models(self) -> str:
         """
@@ -81,22 +95,32 @@ class ConfigKey:
         """
     @property
     def section(self) -> str:
-        ...
+        """
+        the table, e.g. 'control'
+        """
     @property
     def type(self) -> str:
-        ...
+        """
+        'number', 'integer', 'bool', 'string', 'numbers[6]', 'rows[6]', ...
+        """
 class ControllerGains:
     """
     The planar controller's constants (control/settings.hpp).
     """
     def __init__(self) -> None:
-        ...
+        """
+        The defaults: the paper's gains (Section V), as a config without [control] gives.
+        """
     @property
     def Kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        [control] Kp: diagonal of K_p [1/s]: one number, or 6 values (3D: 12)
+        """
     @property
     def c_phi(self) -> float:
-        ...
+        """
+        [control] c_phi: c_phi of eq. (13) [rad]
+        """
     @property
     def catch_up(self) -> float:
         """
@@ -109,22 +133,34 @@ class ControllerGains:
         """
     @property
     def joint_limit(self) -> float:
-        ...
+        """
+        [robot] joint_limit: phi_lim, the yaw joint limit reported against and used by redundancy = "clamped" [rad]
+        """
     @property
     def km(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        [control] km: k_{m,1..2} of eq. (17)
+        """
     @property
     def ku(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        [control] ku: k_{u,1..3} of eq. (12): joint limits, singular configuration I, II
+        """
     @property
     def kv(self) -> float:
-        ...
+        """
+        [control] kv: k_v, the gain of the redundant input
+        """
     @property
     def limit_gain(self) -> float:
-        ...
+        """
+        [control] limit_gain: clamped: approach rate to the limit [1/s], limit_gain dt <= 1
+        """
     @property
     def limit_margin(self) -> float:
-        ...
+        """
+        [control] limit_margin: clamped: the joints stay within joint_limit - limit_margin [rad]
+        """
     @property
     def max_rate(self) -> float:
         """
@@ -132,54 +168,82 @@ class ControllerGains:
         """
     @property
     def redundancy(self) -> str:
-        ...
+        """
+        [control] redundancy: eq. (9) as written, or with hard joint limits (planar)
+        """
     @property
     def scale_redundant(self) -> bool:
-        ...
+        """
+        [control] scale_redundant: scale the redundant input into the headroom under u_lim (planar)
+        """
     @property
     def u_lim(self) -> float:
-        ...
+        """
+        [control] u_lim: u_lim of eq. (20) [rad/s]; 0 = off
+        """
 class RobotSection:
     """
-    [robot]
+    [robot] of a Config, read-only: the chain's size, joint limit and masses (docs/configuration.md).
     """
     @property
     def joint_limit(self) -> float:
-        ...
+        """
+        [robot] joint_limit: phi_lim, the yaw joint limit reported against and used by redundancy = "clamped" [rad]
+        """
     @property
     def link_length(self) -> float:
-        ...
+        """
+        [robot] link_length: l, the link length [m]
+        """
     @property
     def link_mass(self) -> float:
-        ...
+        """
+        [robot] link_mass: mass of each link [kg] (support margin, MuJoCo)
+        """
     @property
     def n(self) -> int:
-        ...
+        """
+        [robot] n: wheels = yaw joints; 2n links, 2n - 1 joints
+        """
     @property
     def wheel_mass(self) -> float:
-        ...
+        """
+        [robot] wheel_mass: mass of each tyre [kg] (support margin, MuJoCo)
+        """
     @property
     def wheel_track(self) -> float:
-        ...
+        """
+        [robot] wheel_track: lateral offset of each tyre from its axle centre, beyond the link's half width [m] (support margin, MuJoCo)
+        """
 class ControlSection:
     """
-    [control]
+    [control] of a Config, read-only: the second control point, the timing (dt, t_sigma), the mode selection and the gains (docs/configuration.md).
     """
     @property
     def dt(self) -> float:
-        ...
+        """
+        [control] dt: control period [s]
+        """
     @property
     def duration(self) -> float:
-        ...
+        """
+        [control] duration: experiment length [s]
+        """
     @property
     def gains(self) -> ControllerGains:
-        ...
+        """
+        the planar controller's constants (a ControllerGains)
+        """
     @property
     def horizon(self) -> float:
-        ...
+        """
+        [control] horizon: t_p - t_k of eq. (19) [s]; 0 = the paper's t_p = t_k
+        """
     @property
     def reselect_on_stop(self) -> bool:
-        ...
+        """
+        [control] reselect_on_stop: a step stopped (or, with constraint = "scale", scaled) by eq. (20) selects again at once among the modes it does not bind for (ours; the paper waits for the next t_sigma)
+        """
     @property
     def selection(self) -> str:
         """
@@ -192,174 +256,276 @@ class ControlSection:
         """
     @property
     def t_sigma(self) -> float:
-        ...
+        """
+        [control] t_sigma: mode switching period [s], >= dt
+        """
     @property
     def wheel(self) -> int:
-        ...
+        """
+        [control] wheel: second control point, 0-based wheel index; -1 = the tail wheel
+        """
 class TargetSection:
     """
-    [target]
+    [target] of a Config, read-only: the target w_d(t), a segment of eq. (21) or waypoints (docs/configuration.md).
     """
     @property
     def distance(self) -> float:
-        ...
+        """
+        [target] distance: handcart: the push straight ahead in x [m]
+        """
     @property
     def grip_time(self) -> float:
-        ...
+        """
+        [target] grip_time: handcart: time to reach the handle pose [s]
+        """
     @property
     def handle_height(self) -> float:
-        ...
+        """
+        [target] handle_height: handcart: handle height above the axle plane [m]
+        """
     @property
     def points(self) -> list[list[float]]:
-        ...
+        """
+        [target] points: waypoints: one w per time (6 values; 3D: 12)
+        """
     @property
     def relative(self) -> bool:
-        ...
+        """
+        [target] relative: w_e / points are offsets from the initial w_0
+        """
     @property
     def t_end(self) -> float:
-        ...
+        """
+        [target] t_end: linear: the end time of eq. (21); handcart: end of the push [s]
+        """
     @property
     def times(self) -> list[float]:
-        ...
+        """
+        [target] times: waypoints: strictly increasing times [s]
+        """
     @property
     def type(self) -> str:
-        ...
+        """
+        [target] type: eq. (21) (planar), piecewise linear through waypoints, or the handcart push (3D)
+        """
     @property
     def w_e(self) -> list[float]:
-        ...
+        """
+        [target] w_e: linear: the terminal w of eq. (21)
+        """
 class SpatialSection:
     """
-    [spatial]
+    [spatial] of a Config, read-only: the 3D model's raised joints and initial pitch (its presence makes a config 3D; docs/configuration.md).
     """
     @property
     def middle(self) -> list[float]:
-        ...
+        """
+        [spatial] middle: initial (x, y, yaw) of the grounded middle's first wheel on the floor [m, m, rad]
+        """
     @property
     def n_h(self) -> int:
-        ...
+        """
+        [spatial] n_h: pitch joints raising the head
+        """
     @property
     def n_t(self) -> int:
-        ...
+        """
+        [spatial] n_t: pitch joints raising the tail
+        """
     @property
     def pitch(self) -> list[float]:
-        ...
+        """
+        [spatial] pitch: initial angles of the raised pitch joints, head then tail [rad] (required)
+        """
 class EngineSection:
     """
     [engine]: the engine and what the MuJoCo bench adds to the model.
     """
     def __init__(self) -> None:
-        ...
+        """
+        The defaults, as a config without [engine] gives (the kinematic engine).
+        """
     @property
     def frame_camera(self) -> str:
-        ...
+        """
+        [engine] frame_camera: MuJoCo planar: aimed at the centre of mass, or one view of the whole target path
+        """
     @property
     def frame_height(self) -> int:
-        ...
+        """
+        [engine] frame_height: MuJoCo: frame height [px]
+        """
     @property
     def frame_width(self) -> int:
-        ...
+        """
+        [engine] frame_width: MuJoCo: frame width [px]
+        """
     @property
     def frames_every(self) -> float:
-        ...
+        """
+        [engine] frames_every: MuJoCo: a PNG frame every this many seconds into DIR/frames [s]; 0 = none
+        """
     @property
     def friction(self) -> float:
-        ...
+        """
+        [engine] friction: MuJoCo: tyre friction
+        """
     @property
     def friction_scale(self) -> float:
-        ...
+        """
+        [engine] friction_scale: MuJoCo: tyre friction times this (the kinematic engine refuses it)
+        """
     @property
     def lift_angle(self) -> float:
-        ...
+        """
+        [engine] lift_angle: MuJoCo: a of the +a, -2a, +a lift pattern [rad]
+        """
     @property
     def lift_hold(self) -> float:
-        ...
+        """
+        [engine] lift_hold: MuJoCo planar: after a mode switch, u = 0 for this long while the wheels lift [s]
+        """
     @property
     def link_length_error(self) -> float:
-        ...
+        """
+        [engine] link_length_error: the robot's true l minus the controller's [m]
+        """
     @property
     def mass_scale(self) -> float:
-        ...
+        """
+        [engine] mass_scale: MuJoCo: every link and tyre mass times this (the kinematic engine refuses it)
+        """
     @property
     def pitch_hinge_limit(self) -> float:
-        ...
+        """
+        [engine] pitch_hinge_limit: MuJoCo: mechanical pitch stop [rad]
+        """
     @property
     def pitch_kp(self) -> float:
-        ...
+        """
+        [engine] pitch_kp: MuJoCo: pitch position gain [N m/rad]
+        """
     @property
     def pitch_kv(self) -> float:
-        ...
+        """
+        [engine] pitch_kv: MuJoCo: pitch damping [N m s/rad]
+        """
     @property
     def pitch_rate(self) -> float:
-        ...
+        """
+        [engine] pitch_rate: MuJoCo planar: speed of the pitch set-points towards a new mode's shape [rad/s]; 0 = at once
+        """
     @property
     def set_down_first(self) -> float:
-        ...
+        """
+        [engine] set_down_first: MuJoCo 3D: at a switch the new grounded wheels go down this long before others rise [s]
+        """
     @property
     def settle(self) -> float:
-        ...
+        """
+        [engine] settle: MuJoCo: settling on the wheels before t = 0 [s]
+        """
     @property
     def stall_torque(self) -> float:
-        ...
+        """
+        [engine] stall_torque: MuJoCo: servo stall torque [N m]
+        """
     @property
     def tail_feedback(self) -> str:
-        ...
+        """
+        [engine] tail_feedback: MuJoCo 3D: the controller's tail error against the mocap tail or the model's
+        """
     @property
     def timestep(self) -> float:
-        ...
+        """
+        [engine] timestep: MuJoCo: physics step [s] (at most half the tyre contact's 4 ms time constant)
+        """
     @property
     def type(self) -> str:
-        ...
+        """
+        [engine] type: the engine that runs this config (--engine overrides it)
+        """
     @property
     def wheel_radius(self) -> float:
-        ...
+        """
+        [engine] wheel_radius: MuJoCo: tyre radius [m]
+        """
 class ObjectSection:
     """
     [object]: the caged cylinder (planar) or the cart (3D) of the MuJoCo bench.
     """
     def __init__(self) -> None:
-        ...
+        """
+        The defaults, as a config without [object] gives (present = False).
+        """
     @property
     def clearance(self) -> float:
-        ...
+        """
+        [object] clearance: MuJoCo 3D: gap between the pipe and the fork walls [m]
+        """
     @property
     def friction(self) -> float:
-        ...
+        """
+        [object] friction: MuJoCo: cylinder-floor and cylinder-robot friction (3D: pipe-fork)
+        """
     @property
     def handle_radius(self) -> float:
-        ...
+        """
+        [object] handle_radius: MuJoCo 3D: radius of the handle pipe [m]
+        """
     @property
     def height(self) -> float:
-        ...
+        """
+        [object] height: MuJoCo: the cylinder's height [m]
+        """
     @property
     def length(self) -> float:
-        ...
+        """
+        [object] length: MuJoCo 3D: platform length along the travel [m]
+        """
     @property
     def mass(self) -> float:
-        ...
+        """
+        [object] mass: MuJoCo: the cylinder's mass [kg] (3D: the cart's)
+        """
     @property
     def present(self) -> bool:
-        ...
+        """
+        the config has an [object] table
+        """
     @property
     def radius(self) -> float:
-        ...
+        """
+        [object] radius: MuJoCo: the caged cylinder's radius [m]
+        """
     @property
     def tail_reach(self) -> float:
-        ...
+        """
+        [object] tail_reach: MuJoCo 3D: the tail fork's arm beyond its axle [m]
+        """
     @property
     def wheel_frictionloss(self) -> float:
-        ...
+        """
+        [object] wheel_frictionloss: MuJoCo 3D: axle dry friction of a cart wheel [N m]
+        """
     @property
     def wheel_radius(self) -> float:
-        ...
+        """
+        [object] wheel_radius: MuJoCo 3D: cart wheel and caster radius [m]
+        """
     @property
     def x(self) -> float:
-        ...
+        """
+        [object] x: MuJoCo: the cylinder's centre [m]
+        """
     @property
     def y(self) -> float:
-        ...
+        """
+        [object] y: MuJoCo: the cylinder's centre [m]
+        """
 class MocapSection:
     """
-    [mocap]
+    [mocap] of a Config, read-only: where the head pose comes from, and the simulated capture's noise, latency and rate (docs/configuration.md).
     """
     def angle_noise(self, engine: str) -> float:
         """
@@ -371,16 +537,24 @@ class MocapSection:
         """
     @property
     def latency(self) -> float:
-        ...
+        """
+        [mocap] latency: engines: the pose the controller gets is this old [s] (kinematic engine: <= [control] dt)
+        """
     @property
     def rate(self) -> float:
-        ...
+        """
+        [mocap] rate: MuJoCo: samples per second of the motion capture [Hz]
+        """
     @property
     def seed(self) -> int:
-        ...
+        """
+        [mocap] seed: the simulated motion capture's noise seed
+        """
     @property
     def source(self) -> str:
-        ...
+        """
+        [mocap] source: snake-controller: the head pose source
+        """
 class Config:
     """
     A parsed, checked configuration (docs/configuration.md lists every key).
@@ -400,7 +574,9 @@ class Config:
         """
     @property
     def control(self) -> ControlSection:
-        ...
+        """
+        [control] (a ControlSection)
+        """
     @property
     def dt(self) -> float:
         """
@@ -413,7 +589,9 @@ class Config:
         """
     @property
     def engine(self) -> EngineSection:
-        ...
+        """
+        [engine] (a EngineSection)
+        """
     @property
     def initial_head(self) -> list[float]:
         """
@@ -441,7 +619,9 @@ class Config:
         """
     @property
     def mocap(self) -> MocapSection:
-        ...
+        """
+        [mocap] (a MocapSection)
+        """
     @property
     def n(self) -> int:
         """
@@ -449,10 +629,14 @@ class Config:
         """
     @property
     def object(self) -> ObjectSection:
-        ...
+        """
+        [object] (a ObjectSection)
+        """
     @property
     def robot(self) -> RobotSection:
-        ...
+        """
+        [robot] (a RobotSection)
+        """
     @property
     def source(self) -> str:
         """
@@ -480,7 +664,9 @@ class Config:
         """
     @property
     def target(self) -> TargetSection:
-        ...
+        """
+        [target] (a TargetSection)
+        """
     @property
     def wheel(self) -> int:
         """
@@ -552,7 +738,9 @@ class TwoPointController:
     The controller of eq. (9) with the redundant input (12)-(16) and the input constraint (20), for the second control point at wheel `wheel` (0-based). Gains (defaults: the paper's, Section V): Kp = diagonal of K_p [1/s], one number or 6; kv = k_v; ku = k_{u,1..3} of eq. (12); km = k_{m,1..2} of eq. (17); c_phi of eq. (13) [rad]; u_lim of eq. (20) [rad/s], 0 = off; redundancy = "gradient" (eq. 9) or "clamped" (hard joint limits, with joint_limit [rad], limit_margin [rad], limit_gain [1/s]); scale_redundant: scale the redundant input into the headroom under u_lim.
     """
     def __init__(self, model: PlanarModel, wheel: typing.SupportsInt | typing.SupportsIndex, Kp: numpy.typing.ArrayLike = 4.0, kv: typing.SupportsFloat | typing.SupportsIndex = 2.0, ku: numpy.typing.ArrayLike = ..., km: numpy.typing.ArrayLike = ..., c_phi: typing.SupportsFloat | typing.SupportsIndex = 0.7853981633974483, u_lim: typing.SupportsFloat | typing.SupportsIndex = 4.0, redundancy: str = 'gradient', scale_redundant: bool = False, joint_limit: typing.SupportsFloat | typing.SupportsIndex = 1.5707963267948966, limit_margin: typing.SupportsFloat | typing.SupportsIndex = 0.05, limit_gain: typing.SupportsFloat | typing.SupportsIndex = 5.0) -> None:
-        ...
+        """
+        The controller of `model` (a PlanarModel) with the second control point p_k at wheel `wheel`, 0 <= wheel <= n - 1. Gains (defaults: the paper's, Section V): Kp = diagonal of K_p [1/s], one number or 6; kv = k_v; ku = k_{u,1..3} of eq. (12); km = k_{m,1..2} of eq. (17); c_phi of eq. (13) [rad]; u_lim of eq. (20) [rad/s], 0 = off; redundancy = "gradient" (eq. 9) or "clamped" (hard joint limits, with joint_limit [rad], limit_margin [rad], limit_gain [1/s]); scale_redundant: scale the redundant input into the headroom under u_lim. Raises ValueError for a wheel or a gain out of range.
+        """
     def input(self, head: numpy.typing.ArrayLike, phi: numpy.typing.ArrayLike, grounded: numpy.typing.ArrayLike, w_d: numpy.typing.ArrayLike, w_d_dot: numpy.typing.ArrayLike) -> ControlInput:
         """
         Eq. (9) with the input constraint (20) for mode `grounded`. head: p_h = (x_h, y_h, theta_h) [m, m, rad]; phi: (n,) yaw angles [rad]; grounded: bool (n,), true = grounded; w_d, w_d_dot: the target w = (p_h, p_k) of eq. (7) and its rate, 6 values each. Returns a ControlInput (u, stopped, status, error, V_m, V_u, ...).
@@ -583,7 +771,9 @@ class Target:
     A piecewise linear target from w0 through waypoints (eq. 21 is one segment); angles move along the shorter way.
     """
     def __init__(self, w0: numpy.typing.ArrayLike, times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], points: numpy.typing.ArrayLike) -> None:
-        ...
+        """
+        A target from w0 (6,) = (x_h, y_h, theta_h, x_k, y_k, theta_k) [m, m, rad, m, m, rad] at t = 0 through points[i] (k, 6) at times[i] [s] (k values, strictly increasing, > 0); constant after the last knot.
+        """
     def at(self, t: typing.SupportsFloat | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
         """
         (w_d, w_d_dot) at time t [s].
@@ -598,7 +788,9 @@ class PredictiveModeSelector:
     Mode selection of eqs. (18)-(19) over a horizon of `steps` control periods of `dt` [s], with the optional penalties joint_weight, stop_weight, centre_weight, error_weight [1/m], speed_weight [s/rad] beyond speed_free [rad/s], vm_weight below vm_floor; the gains as TwoPointController's.
     """
     def __init__(self, model: PlanarModel, wheel: typing.SupportsInt | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex = 0, dt: typing.SupportsFloat | typing.SupportsIndex = 0.05, substeps: typing.SupportsInt | typing.SupportsIndex = 1, joint_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0, stop_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0, centre_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0, error_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0, speed_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0, speed_free: typing.SupportsFloat | typing.SupportsIndex = 0.5, vm_floor: typing.SupportsFloat | typing.SupportsIndex = 0.0, vm_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0, Kp: numpy.typing.ArrayLike = 4.0, kv: typing.SupportsFloat | typing.SupportsIndex = 2.0, ku: numpy.typing.ArrayLike = ..., km: numpy.typing.ArrayLike = ..., c_phi: typing.SupportsFloat | typing.SupportsIndex = 0.7853981633974483, u_lim: typing.SupportsFloat | typing.SupportsIndex = 4.0, redundancy: str = 'gradient', scale_redundant: bool = False, joint_limit: typing.SupportsFloat | typing.SupportsIndex = 1.5707963267948966, limit_margin: typing.SupportsFloat | typing.SupportsIndex = 0.05, limit_gain: typing.SupportsFloat | typing.SupportsIndex = 5.0) -> None:
-        ...
+        """
+        A selector for `model` and the second control point at `wheel` that predicts each candidate with its own controller and simulator: steps = the horizon t_p - t_k of eq. (19) in control periods (0 = the paper's t_p = t_k, at most 10^4), dt the control period [s] (> 0), substeps RK4 steps per period; joint_weight: the worst predicted excursion beyond c_phi; stop_weight: the fraction of stopped steps; centre_weight: sum phi_k^2 at the horizon's end; error_weight [1/m]: the largest predicted position error; speed_weight [s/rad]: the mean joint speed beyond speed_free [rad/s]; vm_weight: the fraction of steps with V_m (eq. 17) below vm_floor. All weights 0 (the defaults) is the paper's selection. Gains (defaults: the paper's, Section V): Kp = diagonal of K_p [1/s], one number or 6; kv = k_v; ku = k_{u,1..3} of eq. (12); km = k_{m,1..2} of eq. (17); c_phi of eq. (13) [rad]; u_lim of eq. (20) [rad/s], 0 = off; redundancy = "gradient" (eq. 9) or "clamped" (hard joint limits, with joint_limit [rad], limit_margin [rad], limit_gain [1/s]); scale_redundant: scale the redundant input into the headroom under u_lim.
+        """
     def select(self, t: typing.SupportsFloat | typing.SupportsIndex, head: numpy.typing.ArrayLike, phi: numpy.typing.ArrayLike, modes: numpy.typing.ArrayLike, target: Target, n: typing.SupportsInt | typing.SupportsIndex) -> tuple[int, float]:
         """
         (index, J): the candidate of largest predicted J.
@@ -612,7 +804,9 @@ class KinematicSimulator:
     RK4 integration of the switched model of eq. (4).
     """
     def __init__(self, model: PlanarModel, substeps: typing.SupportsInt | typing.SupportsIndex = 4) -> None:
-        ...
+        """
+        RK4 of eq. (4) for `model` with `substeps` (1..1000) steps per call of step(); the head rate is the least-squares solution of the grounded wheels' constraints, eq. (2).
+        """
     def head_velocity(self, head: numpy.typing.ArrayLike, phi: numpy.typing.ArrayLike, grounded: numpy.typing.ArrayLike, u: numpy.typing.ArrayLike) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], float]:
         """
         (p_h_dot, slip): the least-squares head velocity of the grounded constraints and their residual.
@@ -720,7 +914,9 @@ class ControlLoop:
     The control loop of the planar model (control/loop.hpp): mode selection every t_sigma (eqs. 17-19) among the candidates the mode filter allows, eq. (9) with (20) every dt, the rule on a stop, one StepRecord per step.
     """
     def __init__(self, config: Config) -> None:
-        ...
+        """
+        The loop of a planar config (a Config from load_config): the model of [robot], the gains and timing of [control], the candidates of [modes], the target of [target] from [initial]. Raises naming the key when a value is out of range or the config is of the other model.
+        """
     def initial_state(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
         """
         (head, joints): the state the target starts from
@@ -735,7 +931,9 @@ class ControlLoop:
         """
     @property
     def model(self) -> PlanarModel:
-        ...
+        """
+        the controller's model (a view into the loop)
+        """
     @property
     def modes(self) -> numpy.typing.NDArray[numpy.bool]:
         """
@@ -758,7 +956,9 @@ class ControlLoop:
         """
     @property
     def target(self) -> Target:
-        ...
+        """
+        the target w_d(t) the loop tracks (a view into the loop)
+        """
     @property
     def wheel(self) -> int:
         """
@@ -773,13 +973,17 @@ class Engine:
         wheels: the robot's wheel count (grounded masks have this size)
         """
     def extra_columns(self) -> list[str]:
-        ...
+        """
+        Names of the engine's extra log columns, after the standard ones (docs/logs.md); the base has none. Override it together with extras(), which returns one value per name each step.
+        """
 class KinematicEngine(Engine):
     """
     The embedded default: the kinematic simulator with the [mocap] and [engine] imperfections of the config ([mocap] noise_position, noise_yaw, latency, seed; [engine] link_length_error).
     """
     def __init__(self, loop: ControlLoop, config: Config) -> None:
-        ...
+        """
+        The simulated robot of `loop`'s model at the loop's initial state, with the imperfections of `config` ([mocap] noise_position [m], noise_yaw [rad], latency [s] <= [control] dt, seed; [engine] link_length_error [m]); [engine] friction_scale or mass_scale other than 1 is refused (MuJoCo only).
+        """
     def apply(self, u: numpy.typing.ArrayLike, grounded: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex) -> float:
         """
         Moves the simulated robot for dt [s] with u [rad/s] held in mode `grounded`; returns the slip [m/s].
@@ -789,7 +993,9 @@ class KinematicEngine(Engine):
         The extra columns' values of the last measured state (planar: x_com, y_com).
         """
     def measure(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
-        ...
+        """
+        (head, joints): what the controller sees now, head (3,) p_h = (x_h, y_h, theta_h) [m, m, rad] with the [mocap] noise and latency, joints (n,) yaw angles phi [rad] (the encoders are exact).
+        """
     def state(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
         """
         (head, joints) of the simulated robot (the truth, without the mocap's noise)

@@ -6,7 +6,9 @@ import collections.abc
 import typing
 __all__: list[str] = ['Access', 'Area', 'BROADCAST_ID', 'Bus', 'BusError', 'BusStats', 'BusStatus', 'Emulator', 'EmulatorStats', 'ErrorCode', 'Fault', 'Item', 'Limit', 'MODEL_NUMBER', 'POSITION_CENTER', 'Packet', 'PingInfo', 'ServoState', 'SyncReadGroup', 'SyncWriteGroup', 'action_packet', 'bulk_read_packet', 'bulk_write_packet', 'control_table', 'crc16', 'factory_reset_packet', 'fast_sync_read_packet', 'item', 'parse', 'ping_packet', 'position_to_rad', 'rad_s_to_velocity', 'rad_to_position', 'read_packet', 'reboot_packet', 'reg_write_packet', 'status_packet', 'sync_read_packet', 'sync_write_packet', 'velocity_to_rad_s', 'write_packet']
 class BusError(RuntimeError):
-    pass
+    """
+    A failed bus transaction (a RuntimeError): the message names the servo and the fault (timeout, corrupt reply, servo error number, port I/O error); Bus.last_status holds the whole BusStatus. An alert bit alone does not raise.
+    """
 class Fault:
     """
     What went wrong in a bus transaction (BusStatus.fault).
@@ -45,7 +47,9 @@ class Fault:
     def __index__(self) -> int:
         ...
     def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
+        """
+        Fault(value): the member of integer value `value` (0 NONE .. 5 PORT, as Fault.X.value gives).
+        """
     def __int__(self) -> int:
         ...
     @typing.overload
@@ -110,7 +114,9 @@ class ErrorCode:
     def __index__(self) -> int:
         ...
     def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
+        """
+        ErrorCode(value): the member of error number `value` (0 NONE .. 7 ACCESS, the e-Manual's numbers).
+        """
     def __int__(self) -> int:
         ...
     @typing.overload
@@ -239,7 +245,9 @@ class Access:
     def __index__(self) -> int:
         ...
     def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
+        """
+        Access(value): the member of integer value `value` (as Access.X.value gives).
+        """
     def __int__(self) -> int:
         ...
     @typing.overload
@@ -286,7 +294,9 @@ class Area:
     def __index__(self) -> int:
         ...
     def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
+        """
+        Area(value): the member of integer value `value` (as Area.X.value gives).
+        """
     def __int__(self) -> int:
         ...
     @typing.overload
@@ -342,7 +352,9 @@ class Limit:
     def __index__(self) -> int:
         ...
     def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
+        """
+        Limit(value): the member of integer value `value` (as Limit.X.value gives).
+        """
     def __int__(self) -> int:
         ...
     @typing.overload
@@ -663,17 +675,25 @@ class Bus:
     Master of a Dynamixel Protocol 2.0 bus on a serial port or pty.
     """
     def __init__(self, port: str, baud: typing.SupportsInt | typing.SupportsIndex = 57600, latency_allowance: typing.SupportsFloat | typing.SupportsIndex = 0.004, retries: typing.SupportsInt | typing.SupportsIndex = 2, return_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, status_return_level: typing.SupportsInt | typing.SupportsIndex = 2, low_latency: bool = True) -> None:
-        ...
+        """
+        Opens `port` (a serial device or the emulator's pty) at `baud` [bit/s], which must be the servos' Baud Rate. latency_allowance [s] (0..1) is added to every reply timeout for the OS and a USB adapter's latency timer; retries: extra attempts after a transient fault (0 = none); return_delay [s]: the servos' Return Delay Time (9), added per reply; status_return_level: the servos' Status Return Level (68): 2 all answer, 1 reads only, 0 ping only; low_latency: ask the driver for ASYNC_LOW_LATENCY (FTDI: a 1 ms latency timer).
+        """
     def action(self, id: typing.SupportsInt | typing.SupportsIndex = 254) -> None:
-        ...
+        """
+        Action: the servos execute their registered writes (reg_write); default broadcast, which gets no reply.
+        """
     def broadcast_ping(self, timeout: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> list[PingInfo]:
         """
         Broadcast Ping; list of PingInfo of the servos that answered within timeout s.
         """
     def close(self) -> None:
-        ...
+        """
+        Closes the port.
+        """
     def factory_reset(self, id: typing.SupportsInt | typing.SupportsIndex, option: typing.SupportsInt | typing.SupportsIndex = 2) -> None:
-        ...
+        """
+        Factory Reset of servo `id`: option 0xFF everything (ID becomes 1), 0x01 all but the ID, 0x02 (default) all but the ID and the baud rate; raises BusError.
+        """
     def map_indirect(self, id: typing.SupportsInt | typing.SupportsIndex, first: typing.SupportsInt | typing.SupportsIndex, name: str) -> None:
         """
         Point Indirect Address first.. (1-based) at item `name`, so Indirect Data first.. stands for it.
@@ -687,11 +707,17 @@ class Bus:
         Read one control-table item by name; raises BusError.
         """
     def read_bytes(self, id: typing.SupportsInt | typing.SupportsIndex, address: typing.SupportsInt | typing.SupportsIndex, length: typing.SupportsInt | typing.SupportsIndex) -> bytes:
-        ...
+        """
+        Read `length` raw bytes at control-table `address` of servo `id` (little-endian, unchecked against the table); returns bytes or raises BusError.
+        """
     def reboot(self, id: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
+        """
+        Reboot servo `id`: clears its hardware errors; RAM items return to their defaults, torque off. The servo hears nothing while it boots (about 0.4 s).
+        """
     def reg_write(self, id: typing.SupportsInt | typing.SupportsIndex, name: str, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
+        """
+        Reg Write of one item by name (range-checked first): the servo holds it until action(); raises BusError.
+        """
     def scan(self, first: typing.SupportsInt | typing.SupportsIndex = 0, last: typing.SupportsInt | typing.SupportsIndex = 252) -> list[PingInfo]:
         """
         Pings every ID in [first, last]; list of PingInfo of the servos found.
@@ -701,7 +727,9 @@ class Bus:
         Sync Read (fast=True: Fast Sync Read) of one item: {id: value}.
         """
     def sync_read_bytes(self, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], address: typing.SupportsInt | typing.SupportsIndex, length: typing.SupportsInt | typing.SupportsIndex, fast: bool = False) -> dict:
-        ...
+        """
+        Sync Read (fast=True: Fast Sync Read) of `length` raw bytes at `address` from every servo of `ids`: {id: bytes}; raises BusError naming a servo that did not answer.
+        """
     def sync_write(self, name: str, values: collections.abc.Mapping[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex]) -> None:
         """
         Sync Write of one item: values = {id: value}.
@@ -711,22 +739,32 @@ class Bus:
         Write one item by name (range-checked first); raises BusError.
         """
     def write_bytes(self, id: typing.SupportsInt | typing.SupportsIndex, address: typing.SupportsInt | typing.SupportsIndex, data: bytes) -> None:
-        ...
+        """
+        Write the raw bytes `data` at `address` of servo `id` (no range check: write() checks by item); raises BusError.
+        """
     @property
     def baud(self) -> int:
-        ...
+        """
+        the port's baud rate [bit/s]; setting it changes the port's rate (not the servos')
+        """
     @baud.setter
     def baud(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def bytes_read(self) -> int:
-        ...
+        """
+        bytes read since open
+        """
     @property
     def bytes_written(self) -> int:
-        ...
+        """
+        bytes written since open
+        """
     @property
     def last_sent(self) -> bytes:
-        ...
+        """
+        the last instruction packet sent, as bytes on the wire (stuffed)
+        """
     @property
     def last_status(self) -> BusStatus:
         """
@@ -734,13 +772,19 @@ class Bus:
         """
     @property
     def latency_timer_ms(self) -> int:
-        ...
+        """
+        a USB-serial adapter's latency timer [ms] (sysfs), -1 if it has none (pty, UART)
+        """
     @property
     def low_latency(self) -> bool:
-        ...
+        """
+        whether the driver accepted the low-latency flag (False on a pty)
+        """
     @property
     def port(self) -> str:
-        ...
+        """
+        the device path it opened
+        """
     @property
     def stats(self) -> BusStats:
         """
@@ -751,30 +795,48 @@ class SyncReadGroup:
     Per-cycle Fast Sync Read of a range, falling back to Sync Read.
     """
     def __init__(self, address: typing.SupportsInt | typing.SupportsIndex, length: typing.SupportsInt | typing.SupportsIndex, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], prefer_fast: bool = True) -> None:
-        ...
+        """
+        A group reading `length` bytes at `address` (e.g. 128, 8: Present Velocity and Present Position) from `ids`; prefer_fast: try Fast Sync Read first. Buffers are allocated here, once.
+        """
     def read(self, bus: Bus) -> None:
-        ...
+        """
+        One read on `bus`: Fast Sync Read, falling back to Sync Read when it fails (after 3 consecutive fast failures the plain read survived, fast reads are given up). Raises BusError naming the missing servo; the servos that did answer are still updated.
+        """
     def value(self, id: typing.SupportsInt | typing.SupportsIndex, name: str) -> int:
-        ...
+        """
+        The raw value of item `name` of servo `id` from the last read (signed where the item is); ValueError for a servo not in the group or an item outside the group's range.
+        """
     @property
     def fallbacks(self) -> int:
-        ...
+        """
+        how often a fast read failed and the plain Sync Read was used
+        """
     @property
     def last_was_fast(self) -> bool:
-        ...
+        """
+        whether the last successful read was a Fast Sync Read
+        """
     @property
     def uses_fast(self) -> bool:
-        ...
+        """
+        whether fast reads are still tried
+        """
 class SyncWriteGroup:
     """
     Per-cycle Sync Write of one item to many servos.
     """
     def __init__(self, name: str, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
-        ...
+        """
+        A group writing item `name` (e.g. 'Goal Velocity') to `ids` with one Sync Write per write(); the buffer is allocated here, once.
+        """
     def set(self, id: typing.SupportsInt | typing.SupportsIndex, name: str, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
+        """
+        Set servo `id`'s raw value of the group's item `name`, checked against the item's range first (a Sync Write gets no reply, so a refused value is caught only here); ValueError if out of range.
+        """
     def write(self, bus: Bus) -> None:
-        ...
+        """
+        Send the Sync Write of every servo's value on `bus` (one packet, no reply).
+        """
 class Emulator:
     """
     Emulated XH430-V350-R chain on a pseudo-terminal, served by a thread (see docs/dynamixel.md).
@@ -800,21 +862,29 @@ class Emulator:
         Apply 'drop', 'crc', 'garbage' or 'late' to the next `count` replies, or 'rxcrc' to the next instructions.
         """
     def inject_hardware_error(self, id: typing.SupportsInt | typing.SupportsIndex, bits: typing.SupportsInt | typing.SupportsIndex = 32) -> None:
-        ...
+        """
+        Raise Hardware Error Status (70) bits on servo `id` now (default 0x20, Overload Error): its status packets carry the alert bit, and the bits Shutdown (63) selects turn the torque off, until a reboot.
+        """
     def open_gate(self) -> None:
         """
         Opens the gate of gate_on_sync_write and answers what waited behind it.
         """
     def set_absent(self, id: typing.SupportsInt | typing.SupportsIndex, absent: bool = True) -> None:
-        ...
+        """
+        Take servo `id` off the bus (absent=True: it answers nothing) or put it back (False).
+        """
     def set_faults(self, faults: collections.abc.Sequence[str], seed: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
-        ...
+        """
+        Replace the fault injection with `faults` (specs as the constructor's) and the random seed; ValueError for a probability outside [0, 1].
+        """
     def set_output(self, id: typing.SupportsInt | typing.SupportsIndex, rad: typing.SupportsFloat | typing.SupportsIndex, rad_s: typing.SupportsFloat | typing.SupportsIndex) -> None:
         """
         Servo `id`'s output at servo angle `rad` moving at `rad_s`, as a plant outside the emulator measured it (hardware in the loop): Present Position / Velocity report it, quantised as a servo does.
         """
     def set_position(self, id: typing.SupportsInt | typing.SupportsIndex, rad: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
+        """
+        Place servo `id`'s output at `rad` [rad] (0 = position 2048), at rest: for setting up an initial shape.
+        """
     def state(self, id: typing.SupportsInt | typing.SupportsIndex) -> ServoState:
         """
         ServoState of servo `id`; ValueError if there is none.
@@ -824,7 +894,9 @@ class Emulator:
         ServoState of every servo, in chain order.
         """
     def stop(self) -> None:
-        ...
+        """
+        Stop serving and close the pty (idempotent; leaving a `with` block does it too).
+        """
     def wait_sync_writes(self, seen: typing.SupportsInt | typing.SupportsIndex, timeout: typing.SupportsFloat | typing.SupportsIndex) -> int:
         """
         Waits up to `timeout` s for more than `seen` Sync Writes; returns the count (== seen on a timeout).
@@ -841,12 +913,18 @@ class Emulator:
         """
     @property
     def time(self) -> float:
-        ...
+        """
+        emulator time [s]: the sum of advance() steps (virtual) or the time since start (real)
+        """
     @property
     def virtual_time(self) -> bool:
-        ...
+        """
+        whether time is virtual (moves only with advance())
+        """
 def action_packet(id: typing.SupportsInt | typing.SupportsIndex = 254) -> bytes:
-    ...
+    """
+    Action (0x05) instruction packet: execute the registered writes (default: broadcast, no reply).
+    """
 def bulk_read_packet(entries: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex]], fast: bool = False) -> bytes:
     """
     entries: list of (id, address, length).
@@ -864,9 +942,13 @@ def crc16(data: bytes) -> int:
     CRC-16 of Protocol 2.0 (polynomial 0x8005, initial 0).
     """
 def factory_reset_packet(id: typing.SupportsInt | typing.SupportsIndex, option: typing.SupportsInt | typing.SupportsIndex) -> bytes:
-    ...
+    """
+    Factory Reset (0x06) instruction packet; option 0xFF resets everything (ID becomes 1; ignored for the broadcast ID), 0x01 all but the ID, 0x02 all but the ID and the baud rate.
+    """
 def fast_sync_read_packet(address: typing.SupportsInt | typing.SupportsIndex, length: typing.SupportsInt | typing.SupportsIndex, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> bytes:
-    ...
+    """
+    Fast Sync Read (0x8A) instruction packet: sync_read_packet(address, length, ids, fast=True). All servos answer in one status packet with ID 254.
+    """
 def item(name: str) -> Item:
     """
     One Item by name (any case; spaces or underscores); ValueError for an unknown name.
@@ -876,7 +958,9 @@ def parse(stream: bytes) -> list[Packet]:
     Every CRC-valid packet in a byte stream, in order: list of Packet (params unstuffed).
     """
 def ping_packet(id: typing.SupportsInt | typing.SupportsIndex) -> bytes:
-    ...
+    """
+    Ping (0x01) instruction packet for servo `id` (0..252, or 254 = broadcast: every servo answers in ID order), as bytes on the wire.
+    """
 def position_to_rad(pulses: typing.SupportsInt | typing.SupportsIndex) -> float:
     """
     Raw position -> rad (0 at 2048).
@@ -890,15 +974,25 @@ def rad_to_position(rad: typing.SupportsFloat | typing.SupportsIndex) -> int:
     rad -> raw position (2048 at 0).
     """
 def read_packet(id: typing.SupportsInt | typing.SupportsIndex, address: typing.SupportsInt | typing.SupportsIndex, length: typing.SupportsInt | typing.SupportsIndex) -> bytes:
-    ...
+    """
+    Read (0x02) instruction packet: `length` bytes from control-table `address` (0..65535 each) of servo `id`.
+    """
 def reboot_packet(id: typing.SupportsInt | typing.SupportsIndex) -> bytes:
-    ...
+    """
+    Reboot (0x08) instruction packet for servo `id`.
+    """
 def reg_write_packet(id: typing.SupportsInt | typing.SupportsIndex, address: typing.SupportsInt | typing.SupportsIndex, data: bytes) -> bytes:
-    ...
+    """
+    Reg Write (0x04) instruction packet: like write_packet, but the servo holds the write until an Action.
+    """
 def status_packet(id: typing.SupportsInt | typing.SupportsIndex, error: typing.SupportsInt | typing.SupportsIndex, data: bytes = b'') -> bytes:
-    ...
+    """
+    Status packet (0x55) as servo `id` sends it: error byte `error` (alert bit 0x80 | error number 0..7), then `data`. What the emulator and tests answer with.
+    """
 def sync_read_packet(address: typing.SupportsInt | typing.SupportsIndex, length: typing.SupportsInt | typing.SupportsIndex, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], fast: bool = False) -> bytes:
-    ...
+    """
+    Sync Read (0x82; fast=True: Fast Sync Read, 0x8A) instruction packet, broadcast: `length` bytes at `address` from each servo of `ids` (0..252).
+    """
 def sync_write_packet(address: typing.SupportsInt | typing.SupportsIndex, length: typing.SupportsInt | typing.SupportsIndex, data: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, bytes]]) -> bytes:
     """
     data: list of (id, bytes of `length`).
@@ -908,7 +1002,9 @@ def velocity_to_rad_s(raw: typing.SupportsInt | typing.SupportsIndex) -> float:
     Raw velocity (0.229 rev/min) -> rad/s.
     """
 def write_packet(id: typing.SupportsInt | typing.SupportsIndex, address: typing.SupportsInt | typing.SupportsIndex, data: bytes) -> bytes:
-    ...
+    """
+    Write (0x03) instruction packet: the bytes `data` (little-endian, as the table stores them) at `address` of servo `id`.
+    """
 BROADCAST_ID: int = 254
 MODEL_NUMBER: int = 1040
 POSITION_CENTER: int = 2048

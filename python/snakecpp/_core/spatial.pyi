@@ -12,18 +12,26 @@ class SpatialGains:
     Gains of eq. (9)-(20) for the 3D model.
     """
     def __init__(self) -> None:
-        ...
+        """
+        The defaults of control/settings.hpp (K_p 4 [1/s] on all 12, k_v 2, k_u (0.6, 0, 0), k_m (0, 1), c_phi pi/4 [rad], u_lim 4 [rad/s], constraint 'stop'); the fields are writable, validate() checks them.
+        """
     def validate(self) -> None:
-        ...
+        """
+        Raises ValueError naming the first gain out of range.
+        """
     @property
     def Kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        diagonal of K_p, 12 values [1/s] (one per entry of w_bar)
+        """
     @Kp.setter
     def Kp(self, arg1: numpy.typing.ArrayLike) -> None:
         ...
     @property
     def c_phi(self) -> float:
-        ...
+        """
+        c_phi of eq. (13) [rad], for every joint of phi_bar
+        """
     @c_phi.setter
     def c_phi(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
@@ -45,25 +53,33 @@ class SpatialGains:
         ...
     @property
     def fd_step(self) -> float:
-        ...
+        """
+        step of the central differences of dA_bar, dB_bar [rad], in (0, 1e-3]
+        """
     @fd_step.setter
     def fd_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def km(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        [control] km: k_{m,1..2} of eq. (17)
+        """
     @km.setter
     def km(self, arg1: numpy.typing.ArrayLike) -> None:
         ...
     @property
     def ku(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        [control] ku: k_{u,1..3} of eq. (12): joint limits, singular configuration I, II
+        """
     @ku.setter
     def ku(self, arg1: numpy.typing.ArrayLike) -> None:
         ...
     @property
     def kv(self) -> float:
-        ...
+        """
+        [control] kv: k_v, the gain of the redundant input
+        """
     @kv.setter
     def kv(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
@@ -77,7 +93,9 @@ class SpatialGains:
         ...
     @property
     def u_lim(self) -> float:
-        ...
+        """
+        [control] u_lim: u_lim of eq. (20) [rad/s]; 0 = off
+        """
     @u_lim.setter
     def u_lim(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
@@ -86,7 +104,9 @@ class SpatialModel:
     3D model: n wheels, link length l, n_h pitch joints raising the head, n_t the tail.
     """
     def __init__(self, n: typing.SupportsInt | typing.SupportsIndex, link_length: typing.SupportsFloat | typing.SupportsIndex, n_h: typing.SupportsInt | typing.SupportsIndex, n_t: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
+        """
+        The 3D model of the appendix (eqs. 22-25): n wheels (4..MAX_WHEELS), link length l [m] (> 0), n_h pitch joints raising the head and n_t raising the tail (the paper's n - n_s); the grounded middle must keep at least 3 wheels. phi_bar has n_j = n + n_h + n_t entries: yaw 0..n-1, head pitch, tail pitch (docs/spatial_model.md). Raises ValueError naming the argument.
+        """
     def body_points(self, head: numpy.typing.ArrayLike, phi_bar: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
         """
         (2n + 1, 3) head tip, joints, tail end.
@@ -137,28 +157,44 @@ class SpatialModel:
         """
     @property
     def first_ground_wheel(self) -> int:
-        ...
+        """
+        first wheel of the grounded middle g0 (0-based): max(n_h - 1, 0)
+        """
     @property
     def last_ground_wheel(self) -> int:
-        ...
+        """
+        last wheel of the grounded middle g1 (0-based): n - 1 - n_t
+        """
     @property
     def link_length(self) -> float:
-        ...
+        """
+        link length l [m]
+        """
     @property
     def n(self) -> int:
-        ...
+        """
+        number of wheels n
+        """
     @property
     def n_h(self) -> int:
-        ...
+        """
+        pitch joints raising the head (the paper's n_h)
+        """
     @property
     def n_j(self) -> int:
-        ...
+        """
+        entries of phi_bar: n + n_h + n_t
+        """
     @property
     def n_s(self) -> int:
-        ...
+        """
+        the paper's n_s (1-based first tail pitch joint): n - n_t
+        """
     @property
     def n_t(self) -> int:
-        ...
+        """
+        pitch joints raising the tail (n - n_s)
+        """
 class ControlInput:
     """
     One evaluation of the controller: eq. (9) with the input constraint (20).
@@ -225,7 +261,9 @@ class SpatialController:
     The controller of eq. (9) on the 3D model.
     """
     def __init__(self, model: SpatialModel, gains: SpatialGains) -> None:
-        ...
+        """
+        The controller of `model` with `gains` (a spatial.SpatialGains: K_p of 12 values [1/s], k_v, k_u of eq. (12), k_m of eq. (17), c_phi of eq. (13) [rad], u_lim of eq. (20) [rad/s]). Raises ValueError on a gain out of range.
+        """
     def input(self, head: numpy.typing.ArrayLike, phi_bar: numpy.typing.ArrayLike, grounded: numpy.typing.ArrayLike, w_d: numpy.typing.ArrayLike, w_d_dot: numpy.typing.ArrayLike) -> ControlInput:
         """
         Eq. (9) with (20) on the 3D model: head (x, y, z, roll, pitch, yaw) [m, rad], phi_bar (n_j,) [rad], grounded bool (n,), w_d and w_d_dot the 12 values of eq. (24). Returns a spatial.ControlInput.
@@ -247,14 +285,18 @@ class SpatialSimulator:
     RK4 kinematic simulator of the 3D model.
     """
     def __init__(self, model: SpatialModel, substeps: typing.SupportsInt | typing.SupportsIndex = 4, project: bool = True) -> None:
-        ...
+        """
+        RK4 of eq. (22) with `substeps` (1..1000) steps per call of step(); the head rate is the least-squares solution of the constraints. project: after each substep put the middle back on the floor (the largest correction is max_drift).
+        """
     def step(self, head: numpy.typing.ArrayLike, phi_bar: numpy.typing.ArrayLike, u: numpy.typing.ArrayLike, grounded: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float]:
         """
         (head, phi_bar, slip) after dt with u held.
         """
     @property
     def max_drift(self) -> float:
-        ...
+        """
+        the largest projection correction so far (the integration's drift off the floor) [m or rad]
+        """
 class Target:
     """
     The 3D target of eq. (25): twelve entries, angles along the shorter way.
@@ -367,7 +409,9 @@ class ControlLoop:
     The control loop of the 3D model (control/loop.hpp): mode selection every t_sigma (eqs. 17-19) among the candidates the mode filter allows, eq. (9) with (20) every dt, the rule on a stop, one StepRecord per step.
     """
     def __init__(self, config: snakecpp._core.Config) -> None:
-        ...
+        """
+        The loop of a 3D config (a Config from load_config): the model of [robot] and [spatial], the gains and timing of [control], the candidates of [modes], the target of [target] from [initial]. Raises naming the key when a value is out of range or the config is of the other model.
+        """
     def initial_state(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
         """
         (head, joints): the state the target starts from
@@ -382,7 +426,9 @@ class ControlLoop:
         """
     @property
     def model(self) -> SpatialModel:
-        ...
+        """
+        the controller's model (a view into the loop)
+        """
     @property
     def modes(self) -> numpy.typing.NDArray[numpy.bool]:
         """
@@ -405,7 +451,9 @@ class ControlLoop:
         """
     @property
     def target(self) -> Target:
-        ...
+        """
+        the target w_d(t) the loop tracks (a view into the loop)
+        """
     @property
     def wheel(self) -> int:
         """
@@ -420,13 +468,17 @@ class Engine:
         wheels: the robot's wheel count (grounded masks have this size)
         """
     def extra_columns(self) -> list[str]:
-        ...
+        """
+        Names of the engine's extra log columns, after the standard ones (docs/logs.md); the base has none. Override it together with extras(), which returns one value per name each step.
+        """
 class KinematicEngine(Engine):
     """
     The embedded default: the kinematic simulator with the [mocap] and [engine] imperfections of the config ([mocap] noise_position, noise_yaw, latency, seed; [engine] link_length_error).
     """
     def __init__(self, loop: ControlLoop, config: snakecpp._core.Config) -> None:
-        ...
+        """
+        The simulated robot of `loop`'s model at the loop's initial state, with the imperfections of `config` ([mocap] noise_position [m], noise_yaw [rad], latency [s] <= [control] dt, seed; [engine] link_length_error [m]); [engine] friction_scale or mass_scale other than 1 is refused (MuJoCo only).
+        """
     def apply(self, u: numpy.typing.ArrayLike, grounded: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex) -> float:
         """
         Moves the simulated robot for dt [s] with u [rad/s] held in mode `grounded`; returns the slip [m/s].
@@ -436,7 +488,9 @@ class KinematicEngine(Engine):
         The extra columns' values of the last measured state (planar: x_com, y_com).
         """
     def measure(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
-        ...
+        """
+        (head, joints): what the controller sees now, head (6,) p_bar_h = (x, y, z, roll, pitch, yaw) [m, rad] with the [mocap] noise and latency, joints (2n - 1,) phi_bar [rad] (the encoders are exact).
+        """
     def state(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
         """
         (head, joints) of the simulated robot (the truth, without the mocap's noise)
