@@ -347,3 +347,60 @@ def test_sigma_is_honest_over_seeds(tmp_path):
     assert 0.75 < rms < 1.3, rms
     assert np.mean(np.abs(zs) < 3) > 0.97
     assert np.max(np.abs(zs)) < 4.5
+
+
+# --- one set of flags for the two entry points (issue 17) --------------------------------------------------------
+
+def _help_entries(text: str) -> dict[str, tuple[str | None, str]]:
+    """{flag: (metavar or None, help text with whitespace collapsed)} from a --help output, argparse's or
+    snake-calibrate's: an entry starts with two spaces and a --flag (or `-h, --help`); indented lines after it are
+    its help, wrapped."""
+    entries: dict[str, tuple[str | None, str]] = {}
+    current = None
+    for line in text.splitlines():
+        m = re.match(r"^  (?:-\w, )?(--[a-z-]+)(?: ([A-Z][\w.]*))?(?:\s{2,}(.*))?$", line)
+        if m:
+            current = m.group(1)
+            entries[current] = (m.group(2), m.group(3) or "")
+        elif current and re.match(r"^\s{4,}\S", line):
+            metavar, words = entries[current]
+            entries[current] = (metavar, (words + " " + line.strip()).strip())
+        else:
+            current = None
+    return {k: (v[0], " ".join(v[1].split())) for k, v in entries.items()}
+
+
+def _required(text: str) -> set[str]:
+    """The flags the usage line does not bracket."""
+    usage = text.split("\n\n")[0]
+    return set(re.findall(r"--[a-z-]+", re.sub(r"\[[^\]]*\]", "", usage)))
+
+
+def _doc_flags(page: str, heading_start: str) -> set[str]:
+    heading = next(line for line in (ROOT / "docs" / page).read_text().splitlines()
+                   if line.startswith(heading_start))
+    return set(re.findall(r"--[a-z-]+", heading))
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_the_two_calibrate_entry_points_take_the_same_flags():
+    """snake-calibrate and snakecpp calibrate: the same flags, metavars, help (defaults included) and required ones;
+    the Python command adds only the plot's two. docs/cli.md's headings list exactly these."""
+    cpp = subprocess.run([installed_program("snake-calibrate"), "--help"], capture_output=True, text=True, timeout=60)
+    py = subprocess.run([sys.executable, "-m", "snakecpp", "calibrate", "--help"], capture_output=True, text=True,
+                        timeout=60)
+    assert cpp.returncode == 0 and py.returncode == 0, cpp.stderr + py.stderr
+    a, b = _help_entries(cpp.stdout), _help_entries(py.stdout)
+    assert {"--config", "--mocap", "--joints", "--out", "--residuals", "--quiet", "--force"} <= set(a), cpp.stdout
+    b.pop("--help")
+    a.pop("--help", None)
+    plot = {k: b.pop(k) for k in calibrate.PLOT_FLAGS}
+    assert all(words for _, words in plot.values())
+    assert a == b, f"snake-calibrate --help:\n{cpp.stdout}\nsnakecpp calibrate --help:\n{py.stdout}"
+    assert _required(cpp.stdout) == _required(py.stdout) == {"--config", "--mocap", "--joints", "--out"}
+    # The comparison sees a flag that one side has and the other has not.
+    assert _help_entries(cpp.stdout + "  --extra X  an extra flag\n") != _help_entries(cpp.stdout)
+    assert _doc_flags("cli.md", "## `snake-calibrate ") == set(a)
+    assert _doc_flags("cli.md", "## `snakecpp calibrate ") == set(a) | set(calibrate.PLOT_FLAGS)

@@ -13,6 +13,7 @@
 
 #include "common.hpp"
 #include "snakecpp/calib/calibration.hpp"
+#include "snakecpp/calib/cli.hpp"
 
 namespace snakecpp::python {
 
@@ -455,6 +456,47 @@ void bind_calib(py::module_& parent) {
       py::arg("config"), py::arg("mocap"), py::arg("joints"),
       "Runs the Ceres calibration (config TOML path, Motive CSV, joint log) and returns a CalibrationResult: the "
       "estimate, sigmas, covariance, residuals before/after and the [calibration] TOML text.");
+
+  // The command line of snake-calibrate (calib/cli.hpp), for `snakecpp calibrate`: its flags and its run, so that
+  // the Python command neither repeats the flags nor the rules of what is written and which status is returned.
+  m.def(
+      "cli_flags",
+      [] {
+        py::list out;
+        for (const auto& f : calib::cli_flags())
+          out.append(py::make_tuple(f.name, f.metavar ? py::object(py::str(f.metavar)) : py::object(py::none()),
+                                    f.required, f.help));
+        return out;
+      },
+      "The flags of snake-calibrate and snakecpp calibrate (calib/cli.hpp): a list of (name, metavar or None for a "
+      "switch, required, help), in the order of the usage line.");
+  m.def(
+      "run_cli",
+      [](const std::string& config, const std::string& mocap, const std::string& joints, const std::string& out,
+         const std::string& residuals, bool quiet, bool force, const std::string& program) {
+        calib::CliOptions o{config, mocap, joints, out, residuals, quiet, force};
+        std::ostringstream so, se;
+        CalibrationResult r;
+        int status = 0;
+        {
+          py::gil_scoped_release release;
+          status = calib::run_cli(o, program, so, se, &r);
+        }
+        py::object result = py::none();
+        if (r.n > 0) {  // the fit ran (also when its residuals reject it): the caller can draw it
+          std::ostringstream toml;
+          calib::write_calibration_toml(toml, r, program + " --mocap " + mocap + " --joints " + joints);
+          r.toml = toml.str();
+          result = py::cast(std::move(r));
+        }
+        return py::make_tuple(status, so.str(), se.str(), result);
+      },
+      py::arg("config"), py::arg("mocap"), py::arg("joints"), py::arg("out"), py::arg("residuals") = "",
+      py::arg("quiet") = false, py::arg("force") = false, py::arg("program") = "snakecpp calibrate",
+      "snake-calibrate's run (calib/cli.hpp) with its flags as arguments (residuals '' = not written): the fit, "
+      "--out (not written when the residuals reject the fit, unless force), --residuals, and the report. Returns "
+      "(exit status, stdout text, stderr text, CalibrationResult or None when the fit did not run); the status "
+      "is 0 ok, 2 bad input, 3 the residuals reject the fit, 1 anything else.");
 }
 
 }  // namespace snakecpp::python

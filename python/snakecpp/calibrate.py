@@ -7,11 +7,13 @@ Usage::
 
     snakecpp calibrate --config robot.toml --mocap take.csv --joints joints.csv --out calib.toml
 
-writes ``calib.toml`` (a ``[calibration]`` table that a config can ``include``) and
-``calib_residuals.png`` (residuals before and after the fit; ``--plot PATH`` or ``--no-plot``). A fit whose
-reduced chi^2 is above ``[calibration] max_reduced_chi2`` (default 10) is rejected: ``calib.toml`` is not
-written (the plot is), the message says what probably went wrong, and the exit status is 3; ``--force`` writes
-it all the same (still exit 3), as ``snake-calibrate --force`` does.
+takes snake-calibrate's flags (the C++ table of ``calib/cli.hpp``, read through ``_core.calib.cli_flags``) and
+runs its code (``_core.calib.run_cli``): it writes ``calib.toml`` (a ``[calibration]`` table that a config can
+``include``) and, with ``--residuals CSV``, the residuals per sample. A fit whose reduced chi^2 is above
+``[calibration] max_reduced_chi2`` (default 10) is rejected: ``calib.toml`` is not written, the message says what
+probably went wrong, and the exit status is 3; ``--force`` writes it all the same (still exit 3). The one thing
+this command adds is ``calib_residuals.png``, the residuals before and after the fit (``--plot PATH`` or
+``--no-plot``), drawn for a rejected fit too.
 
 From Python::
 
@@ -82,71 +84,40 @@ def plot_residuals(result: _core.calib.CalibrationResult, path: str | Path) -> P
     return path
 
 
+# The flags the residual plot adds: the only ones snake-calibrate does not have (it draws nothing; its
+# --residuals CSV holds the plot's data).
+PLOT_FLAGS = ("--plot", "--no-plot")
+
+
 def _add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--config", required=True, help="robot TOML config ([robot], [mocap], [calibration])")
-    p.add_argument("--mocap", required=True, help="Motive CSV export of the take")
-    p.add_argument("--joints", required=True, help="joint log CSV (t, joint_1..joint_{2n-1}) or our log.csv")
-    p.add_argument("--out", required=True, help="output TOML with the [calibration] table")
-    p.add_argument("--plot", default=None, help="residual plot PNG (default: OUT stem + _residuals.png)")
+    # snake-calibrate's flags, from the C++ table both commands parse (calib/cli.hpp): the same names, meanings,
+    # help and defaults by construction; tests/test_calib_cli.py compares the two --help outputs.
+    for name, metavar, required, text in _core.calib.cli_flags():
+        if metavar is None:
+            p.add_argument(name, action="store_true", help=text)
+        else:
+            p.add_argument(name, metavar=metavar, required=required, default=None if required else "", help=text)
+    p.add_argument("--plot", metavar="PNG", default=None,
+                   help="residual plot PNG (default: CALIB.toml's stem + _residuals.png; snakecpp calibrate only)")
     p.add_argument("--no-plot", action="store_true", help="do not draw the residual plot")
-    p.add_argument("--quiet", action="store_true", help="print nothing on success")
-    p.add_argument("--force", action="store_true",
-                   help="write OUT even when the residuals reject the fit (reduced chi^2 above [calibration] "
-                        "max_reduced_chi2; exit 3 all the same)")
 
 
 def run(args: argparse.Namespace) -> int:
     """Runs ``snakecpp calibrate`` for parsed arguments; returns the exit status (0 ok, 2 bad input, 3 the
-    residuals reject the fit, 1 failed)."""
-    try:
-        result = run_calibration(args.config, args.mocap, args.joints)
-    except (ValueError, OSError) as e:
-        print(f"snakecpp calibrate: error: {e}", file=sys.stderr)
-        return 2
-    out = Path(args.out)
-    # A fit the residuals reject writes no parameters unless asked to (the same rule as snake-calibrate's).
-    write_out = not result.rejected or args.force
-    if write_out:
-        try:
-            out.write_text(result.toml)
-        except OSError as e:
-            print(f"snakecpp calibrate: error: cannot write {out}: {e}", file=sys.stderr)
-            return 2
-    for w in result.warnings:
-        print(f"snakecpp calibrate: warning: {w}", file=sys.stderr)
-    plot = None
-    if not args.no_plot:
+    residuals reject the fit, 1 failed). The fit, the files, the report and the status are snake-calibrate's
+    (``_core.calib.run_cli``); this adds the residual plot, which is drawn also for a rejected fit."""
+    status, out_text, err_text, result = _core.calib.run_cli(
+        args.config, args.mocap, args.joints, args.out, residuals=args.residuals, quiet=args.quiet,
+        force=args.force, program="snakecpp calibrate")
+    sys.stdout.write(out_text)
+    sys.stderr.write(err_text)
+    if result is not None and not args.no_plot:
+        out = Path(args.out)
         plot = Path(args.plot) if args.plot else out.with_name(out.stem + "_residuals.png")
         plot_residuals(result, plot)
-    if not args.quiet or result.rejected:
-        est = result.estimate
-        deg = 180 / math.pi
-        print(f"snakecpp calibrate: {result.frames_used} frames used, {result.frames_dropped} dropped; "
-              f"residual RMS {result.rms_position * 1e3:.3f} mm / {result.rms_yaw * deg:.3f} deg "
-              f"(initial {result.rms_position_initial * 1e3:.3f} mm / {result.rms_yaw_initial * deg:.3f} deg); "
-              f"reduced chi^2 {result.reduced_chi2:.3f}")
-        drops = result.input_drops
-        print(f"  input rows dropped: take {drops['mocap_nonfinite_rows']} with inf / nan cells, "
-              f"{drops['mocap_short_rows']} short; joint log {drops['joint_skipped_rows']} skipped (blank or "
-              f"non-finite yaw reading; {drops['joint_short_rows']} short)")
-        print(f"  link_length = {est.link_length:.6f} +- {result.link_length_sigma:.6f} m")
-        for i, (v, s) in enumerate(zip(est.yaw_offsets, result.yaw_offsets_sigma)):
-            print(f"  yaw_offsets[{i}] = {v * deg:+.4f} +- {s * deg:.4f} deg")
-        for v, s, name in ((est.head_body, result.head_body_sigma, "head_body"),
-                           (est.tail_body, result.tail_body_sigma, "tail_body")):
-            print(f"  {name} = ({v[0] * 1e3:+.2f} +- {s[0] * 1e3:.2f} mm, {v[1] * 1e3:+.2f} +- {s[1] * 1e3:.2f} mm, "
-                  f"{v[2] * deg:+.3f} +- {s[2] * deg:.3f} deg)")
-        print(f"  held (gauge included): {', '.join(result.held)}")
-    if result.rejected:
-        print(f"snakecpp calibrate: error: the residuals reject the fit: {result.rejection}.", file=sys.stderr)
-        if args.force:
-            print(f"snakecpp calibrate: --force: wrote {out} all the same", file=sys.stderr)
-        else:
-            print(f"snakecpp calibrate: {out} not written (--force writes it all the same)", file=sys.stderr)
-        return 3
-    if not args.quiet:
-        print(f"  wrote {out}" + (f" and {plot}" if plot else ""))
-    return 0
+        if not args.quiet:
+            print(f"  drew {plot}")
+    return int(status)
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CalibrationParameters', 'CalibrationResult', 'CalibrationSamples', 'CalibrationSection', 'JointLog', 'MotiveTake', 'PlanarTrack', 'calibrate', 'calibration_samples', 'read_joint_log', 'read_motive_csv']
+__all__: list[str] = ['CalibrationParameters', 'CalibrationResult', 'CalibrationSamples', 'CalibrationSection', 'JointLog', 'MotiveTake', 'PlanarTrack', 'calibrate', 'calibration_samples', 'cli_flags', 'read_joint_log', 'read_motive_csv', 'run_cli']
 class PlanarTrack:
     """
     The floor track of one rigid body of a Motive take, one entry per exported frame, in metres and radians whatever the export's Length Units.
@@ -554,6 +554,10 @@ def calibration_samples(config: str, mocap: str, joints: str) -> CalibrationSamp
     """
     The CalibrationSamples of a take (config TOML path, Motive CSV, joint log): readings, measured relative pose, variance scales, whitening at the initial guess, the alignment's counts and the [calibration] settings, e.g. for an independent fit.
     """
+def cli_flags() -> list:
+    """
+    The flags of snake-calibrate and snakecpp calibrate (calib/cli.hpp): a list of (name, metavar or None for a switch, required, help), in the order of the usage line.
+    """
 def read_joint_log(path: str, n: typing.SupportsInt | typing.SupportsIndex) -> JointLog:
     """
     Reads a joint log (t, joint_1..joint_{2n-1} or phi_0..phi_{n-1}) into a JointLog: t [s], yaw (N, n) [rad].
@@ -561,4 +565,8 @@ def read_joint_log(path: str, n: typing.SupportsInt | typing.SupportsIndex) -> J
 def read_motive_csv(path: str, up_axis: str = 'y', head_body: str = 'head', tail_body: str = 'tail') -> MotiveTake:
     """
     Reads a Motive CSV export into a MotiveTake: frame times and the head and tail rigid bodies' floor tracks (PlanarTrack: x, y [m], yaw [rad], valid) in metres whatever the export's Length Units.
+    """
+def run_cli(config: str, mocap: str, joints: str, out: str, residuals: str = '', quiet: bool = False, force: bool = False, program: str = 'snakecpp calibrate') -> tuple[int, str, str, typing.Any]:
+    """
+    snake-calibrate's run (calib/cli.hpp) with its flags as arguments (residuals '' = not written): the fit, --out (not written when the residuals reject the fit, unless force), --residuals, and the report. Returns (exit status, stdout text, stderr text, CalibrationResult or None when the fit did not run); the status is 0 ok, 2 bad input, 3 the residuals reject the fit, 1 anything else.
     """
