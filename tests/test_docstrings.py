@@ -1,6 +1,7 @@
-"""Every public callable and class of snakecpp._core (and its submodules) says more than its signature: pybind11
-writes the signature lines itself, so a binding without a docstring still has a non-empty __doc__, and help() shows
-only argument names and types. Issue 17 (item 5) asks for shapes, units and the paper's equation numbers there.
+"""Every public callable, class and property of snakecpp._core (and its submodules) says more than its signature:
+pybind11 writes the signature lines itself, so a binding without a docstring still has a non-empty __doc__, and
+help() shows only argument names and types. Issue 17 (item 5) asks for shapes, units and the paper's equation
+numbers there. (A property has no generated text: its docstring is what the binding gave, or None.)
 
     python3 tests/test_docstrings.py      # lists the undocumented names, and how many of how many
 """
@@ -59,8 +60,8 @@ def _is_routine(obj: Any) -> bool:
 
 
 def walk(module: types.ModuleType) -> Iterator[tuple[str, str | None, str]]:
-    """(qualified name, docstring, kind) of every public module function, class, method and constructor under
-    `module`, submodules included; kind is "function" or "class"."""
+    """(qualified name, docstring, kind) of every public module function, class, method, constructor and property
+    under `module`, submodules included; kind is "function", "class" or "property"."""
     seen: set[int] = set()
 
     def visit_class(qual: str, cls: type) -> Iterator[tuple[str, str | None, str]]:
@@ -77,9 +78,9 @@ def walk(module: types.ModuleType) -> Iterator[tuple[str, str | None, str]]:
                 continue
             if isinstance(raw, type):
                 yield from visit_class(f"{qual}.{attr}", raw)
+            elif isinstance(raw, property):
+                yield f"{qual}.{attr}", raw.__doc__, "property"
             elif _is_routine(raw) or callable(raw) and not isinstance(raw, cls):
-                if isinstance(raw, property):
-                    continue
                 yield f"{qual}.{attr}", getattr(raw, "__doc__", None), "function"
 
     def visit_module(qual: str, mod: types.ModuleType) -> Iterator[tuple[str, str | None, str]]:
@@ -104,7 +105,7 @@ def walk(module: types.ModuleType) -> Iterator[tuple[str, str | None, str]]:
 
 
 def survey(module: types.ModuleType) -> tuple[list[str], int]:
-    """(the undocumented names, how many callables and classes were looked at)."""
+    """(the undocumented names, how many callables, classes and properties were looked at)."""
     missing: list[str] = []
     count = 0
     for qual, doc, kind in walk(module):
@@ -112,6 +113,9 @@ def survey(module: types.ModuleType) -> tuple[list[str], int]:
         if kind == "class":
             cls = eval_path(module, qual)
             if _class_doc_is_empty(cls):
+                missing.append(qual)
+        elif kind == "property":
+            if not (doc or "").strip():
                 missing.append(qual)
         else:
             prefix, _, short = qual.rpartition(".")
@@ -158,6 +162,15 @@ def test_the_checker_finds_an_undocumented_binding() -> None:
         def method(self) -> None:
             pass
 
+        @property
+        def documented_field(self) -> int:
+            """Its unit [m]."""
+            return 0
+
+        @property
+        def bare_field(self) -> int:
+            return 0
+
     Documented.method.__doc__ = "method(self: Documented) -> None\n"
     Documented.__module__ = "fake_core.sub"
 
@@ -181,8 +194,9 @@ def test_the_checker_finds_an_undocumented_binding() -> None:
     mod.Bare = Bare  # type: ignore[attr-defined]
     mod.bare_function = bare_function  # type: ignore[attr-defined]
     missing, count = survey(mod)
-    assert sorted(missing) == ["fake_core.Bare", "fake_core.bare_function", "fake_core.sub.Documented.method"]
-    assert count == 5
+    assert sorted(missing) == ["fake_core.Bare", "fake_core.bare_function", "fake_core.sub.Documented.bare_field",
+                               "fake_core.sub.Documented.method"]
+    assert count == 7
 
 
 # --- the real module ---------------------------------------------------------------------------------------------
@@ -191,9 +205,9 @@ def test_every_public_binding_has_a_docstring() -> None:
     core = pytest.importorskip("snakecpp._core")
     missing, count = survey(core)
     assert count > 100, f"the walk found only {count} callables and classes: it no longer reaches the API"
-    assert not missing, (f"{len(missing)} of {count} public callables/classes of snakecpp._core have no docstring "
-                         "beyond pybind11's signature (write one in cpp/bindings/, with shapes, units [..] and the "
-                         "paper's equation):\n  " + "\n  ".join(missing))
+    assert not missing, (f"{len(missing)} of {count} public callables/classes/properties of snakecpp._core have no "
+                         "docstring beyond pybind11's signature (write one in cpp/bindings/, with shapes, units [..] "
+                         "and the paper's equation):\n  " + "\n  ".join(missing))
 
 
 if __name__ == "__main__":
@@ -201,4 +215,4 @@ if __name__ == "__main__":
 
     names, total = survey(_core)
     print("\n".join(names))
-    print(f"{len(names)} of {total} public callables/classes of snakecpp._core are undocumented")
+    print(f"{len(names)} of {total} public callables/classes/properties of snakecpp._core are undocumented")

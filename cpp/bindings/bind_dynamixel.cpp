@@ -77,13 +77,16 @@ std::string quoted_bytes(const std::vector<std::uint8_t>& v) { return py::repr(t
 template <typename E>
 std::string enum_str(E e) { return py::str(py::cast(e)).cast<std::string>(); }
 
-/// py::enum_ defines __init__(value) without a docstring; this puts the same constructor (the member of that integer
-/// value, cast as py::enum_ casts it) back with one, so that help() documents every public callable.
+/// py::enum_ defines __init__(value) and the `value` property without docstrings; this puts the same constructor (the
+/// member of that integer value, cast as py::enum_ casts it) and property back with them, so that help() documents
+/// every public callable.
 template <typename E>
 void document_init(py::enum_<E>& e, const char* doc) {
   using Scalar = std::underlying_type_t<E>;
   py::delattr(e, "__init__");
   e.def(py::init([](Scalar v) { return static_cast<E>(v); }), py::arg("value"), doc);
+  // The same for py::enum_'s `value` property (it replaces the generated one, also without a text).
+  e.def_property_readonly("value", [](E v) { return static_cast<Scalar>(v); }, "the member's integer value");
 }
 
 /// The records (plain structs of the C++ headers) and their enums, bound read-only: a call returns a snapshot.

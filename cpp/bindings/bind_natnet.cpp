@@ -60,11 +60,14 @@ void bind_natnet(py::module_& parent) {
            py::arg("bodies") = std::vector<std::pair<std::string, int>>{{"head", 1}, {"tail", 2}},
            py::arg("application") = "snakecpp natnet-serve",
            "command_port 0: any free port (read it back from command_port). bodies: (name, id) pairs.")
-      .def_property_readonly("command_port", [](const PyStreamServer& s) { return s.server.command_port(); })
+      .def_property_readonly("command_port", [](const PyStreamServer& s) { return s.server.command_port(); },
+                             "The bound command port (the free one chosen when command_port was 0).")
       .def_property_readonly("subscribers", [](const PyStreamServer& s) { return s.server.subscribers(); },
                              "Unicast clients that get the next frame.")
-      .def_property_readonly("frames_sent", [](const PyStreamServer& s) { return s.server.stats().frames_sent; })
-      .def_property_readonly("connects", [](const PyStreamServer& s) { return s.server.stats().connects; })
+      .def_property_readonly("frames_sent", [](const PyStreamServer& s) { return s.server.stats().frames_sent; },
+                             "Frames sent so far (to each unicast subscriber, or once to the multicast group).")
+      .def_property_readonly("connects", [](const PyStreamServer& s) { return s.server.stats().connects; },
+                             "Connect requests answered (with the server info) so far.")
       .def_property_readonly("frame", [](const PyStreamServer& s) { return s.frame; }, "The last frame number sent.")
       .def("serve_commands", [](PyStreamServer& s, double seconds) {
              if (!(seconds >= 0) || seconds > 60) throw std::invalid_argument("seconds must be 0..60");

@@ -69,7 +69,9 @@ class Fault:
         ...
     @property
     def value(self) -> int:
-        ...
+        """
+        the member's integer value
+        """
 class ErrorCode:
     """
     Error number of a status packet: bits 0..6 of its error byte (BusStatus.error_code).
@@ -136,7 +138,9 @@ class ErrorCode:
         ...
     @property
     def value(self) -> int:
-        ...
+        """
+        the member's integer value
+        """
 class BusStatus:
     """
     The outcome of one bus transaction (Bus.last_status). A failed call raises BusError with `message`; an alert bit alone does not fail it (ok stays True, alert tells).
@@ -267,7 +271,9 @@ class Access:
         ...
     @property
     def value(self) -> int:
-        ...
+        """
+        the member's integer value
+        """
 class Area:
     """
     Where an item lives (Item.area): EEPROM items keep their value over reboot and are locked while the torque is on.
@@ -316,7 +322,9 @@ class Area:
         ...
     @property
     def value(self) -> int:
-        ...
+        """
+        the member's integer value
+        """
 class Limit:
     """
     A value check of an item that depends on other items (Data Limit Error).
@@ -374,7 +382,9 @@ class Limit:
         ...
     @property
     def value(self) -> int:
-        ...
+        """
+        the member's integer value
+        """
 class Item:
     """
     One item of the XH430-V350-R control table (ROBOTIS e-Manual). Values are raw, in the item's `unit`.

@@ -23,10 +23,14 @@ class StreamServer:
         """
     @property
     def command_port(self) -> int:
-        ...
+        """
+        The bound command port (the free one chosen when command_port was 0).
+        """
     @property
     def connects(self) -> int:
-        ...
+        """
+        Connect requests answered (with the server info) so far.
+        """
     @property
     def frame(self) -> int:
         """
@@ -34,7 +38,9 @@ class StreamServer:
         """
     @property
     def frames_sent(self) -> int:
-        ...
+        """
+        Frames sent so far (to each unicast subscriber, or once to the multicast group).
+        """
     @property
     def subscribers(self) -> int:
         """
