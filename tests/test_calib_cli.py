@@ -404,3 +404,22 @@ def test_the_two_calibrate_entry_points_take_the_same_flags():
     assert _help_entries(cpp.stdout + "  --extra X  an extra flag\n") != _help_entries(cpp.stdout)
     assert _doc_flags("cli.md", "## `snake-calibrate ") == set(a)
     assert _doc_flags("cli.md", "## `snakecpp calibrate ") == set(a) | set(calibrate.PLOT_FLAGS)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--config", "r.toml", "--mocap", "t.csv", "--joints", "j.csv"], "--out is required"),
+    (["--config", "r.toml", "--mocap", "t.csv", "--joints", "j.csv", "--out", "c.toml", "--bogus"],
+     "unknown argument --bogus"),
+    (["--config", "r.toml", "--mocap", "t.csv", "--joints", "j.csv", "--out"], "--out needs a value"),
+])
+def test_snake_calibrate_refuses_a_bad_command_line(argv, message, tmp_path):
+    """Exit 2 with the usage, before any file is read; snakecpp calibrate (argparse) exits 2 naming the flag too."""
+    p = subprocess.run([installed_program("snake-calibrate"), *argv], capture_output=True, text=True, timeout=60,
+                       cwd=tmp_path)
+    assert p.returncode == 2, p.stderr
+    assert f"snake-calibrate: error: {message}" in p.stderr and "usage: snake-calibrate" in p.stderr, p.stderr
+    py = subprocess.run([sys.executable, "-m", "snakecpp", "calibrate", *argv], capture_output=True, text=True,
+                        timeout=60, cwd=tmp_path)
+    # argparse's own words (a stray flag is reported by the top-level parser), but the same status and the flag named.
+    flag = message.split()[-1] if message.startswith("unknown") else message.split()[0]
+    assert py.returncode == 2 and "error:" in py.stderr and flag in py.stderr, py.stderr

@@ -9,7 +9,9 @@
 // The attribute names are the keys of the dicts these functions used to return. Vectors are read-only NumPy
 // arrays; those of std::vector<double> members are views into the object, which they keep alive.
 #include <iomanip>
+#include <optional>
 #include <sstream>
+#include <tuple>
 
 #include "common.hpp"
 #include "snakecpp/calib/calibration.hpp"
@@ -462,10 +464,12 @@ void bind_calib(py::module_& parent) {
   m.def(
       "cli_flags",
       [] {
-        py::list out;
+        // (name, metavar, required, help) with a typed signature, so that the stubs (and mypy on calibrate.py)
+        // know the shape.
+        std::vector<std::tuple<std::string, std::optional<std::string>, bool, std::string>> out;
         for (const auto& f : calib::cli_flags())
-          out.append(py::make_tuple(f.name, f.metavar ? py::object(py::str(f.metavar)) : py::object(py::none()),
-                                    f.required, f.help));
+          out.emplace_back(f.name, f.metavar ? std::optional<std::string>(f.metavar) : std::nullopt, f.required,
+                           f.help);
         return out;
       },
       "The flags of snake-calibrate and snakecpp calibrate (calib/cli.hpp): a list of (name, metavar or None for a "
@@ -482,14 +486,14 @@ void bind_calib(py::module_& parent) {
           py::gil_scoped_release release;
           status = calib::run_cli(o, program, so, se, &r);
         }
-        py::object result = py::none();
+        std::optional<CalibrationResult> result;
         if (r.n > 0) {  // the fit ran (also when its residuals reject it): the caller can draw it
           std::ostringstream toml;
           calib::write_calibration_toml(toml, r, program + " --mocap " + mocap + " --joints " + joints);
           r.toml = toml.str();
-          result = py::cast(std::move(r));
+          result = std::move(r);
         }
-        return py::make_tuple(status, so.str(), se.str(), result);
+        return std::make_tuple(status, so.str(), se.str(), std::move(result));
       },
       py::arg("config"), py::arg("mocap"), py::arg("joints"), py::arg("out"), py::arg("residuals") = "",
       py::arg("quiet") = false, py::arg("force") = false, py::arg("program") = "snakecpp calibrate",

@@ -554,7 +554,7 @@ def calibration_samples(config: str, mocap: str, joints: str) -> CalibrationSamp
     """
     The CalibrationSamples of a take (config TOML path, Motive CSV, joint log): readings, measured relative pose, variance scales, whitening at the initial guess, the alignment's counts and the [calibration] settings, e.g. for an independent fit.
     """
-def cli_flags() -> list:
+def cli_flags() -> list[tuple[str, str | None, bool, str]]:
     """
     The flags of snake-calibrate and snakecpp calibrate (calib/cli.hpp): a list of (name, metavar or None for a switch, required, help), in the order of the usage line.
     """
@@ -566,7 +566,7 @@ def read_motive_csv(path: str, up_axis: str = 'y', head_body: str = 'head', tail
     """
     Reads a Motive CSV export into a MotiveTake: frame times and the head and tail rigid bodies' floor tracks (PlanarTrack: x, y [m], yaw [rad], valid) in metres whatever the export's Length Units.
     """
-def run_cli(config: str, mocap: str, joints: str, out: str, residuals: str = '', quiet: bool = False, force: bool = False, program: str = 'snakecpp calibrate') -> tuple[int, str, str, typing.Any]:
+def run_cli(config: str, mocap: str, joints: str, out: str, residuals: str = '', quiet: bool = False, force: bool = False, program: str = 'snakecpp calibrate') -> tuple[int, str, str, CalibrationResult | None]:
     """
     snake-calibrate's run (calib/cli.hpp) with its flags as arguments (residuals '' = not written): the fit, --out (not written when the residuals reject the fit, unless force), --residuals, and the report. Returns (exit status, stdout text, stderr text, CalibrationResult or None when the fit did not run); the status is 0 ok, 2 bad input, 3 the residuals reject the fit, 1 anything else.
     """
