@@ -87,6 +87,9 @@ def plot_residuals(result: _core.calib.CalibrationResult, path: str | Path) -> P
 # The flags the residual plot adds: the only ones snake-calibrate does not have (it draws nothing; its
 # --residuals CSV holds the plot's data).
 PLOT_FLAGS = ("--plot", "--no-plot")
+EXAMPLE = ("examples:\n  snakecpp calibrate --config robot.toml --mocap take.csv --joints joints.csv --out calib.toml\n"
+           "  snakecpp calibrate --config robot.toml --mocap take.csv --joints joints.csv --out calib.toml --no-plot "
+           "--quiet")
 
 
 def _add_arguments(p: argparse.ArgumentParser) -> None:
@@ -126,7 +129,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "calibrate",
         help="fit link length, yaw offsets and rigid body poses from a Motive take (Ceres)",
         description="Fit link length, yaw joint zero offsets and the head/tail rigid body poses from an OptiTrack "
-                    "Motive CSV export and a joint log; writes a [calibration] TOML table.")
+                    "Motive CSV export and a joint log; writes a [calibration] TOML table.",
+        epilog=EXAMPLE, formatter_class=argparse.RawDescriptionHelpFormatter)
     _add_arguments(p)
     p.set_defaults(func=run)
     return p
@@ -135,7 +139,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``snakecpp calibrate`` (argv without the subcommand name)."""
     p = argparse.ArgumentParser(prog="snakecpp calibrate",
-                                description="Fit the robot's parameters from a Motive take (Ceres).")
+                                description="Fit the robot's parameters from a Motive take (Ceres).",
+                                epilog=EXAMPLE, formatter_class=argparse.RawDescriptionHelpFormatter)
     _add_arguments(p)
     return run(p.parse_args(argv))
 

@@ -86,7 +86,8 @@ inline void cli_usage(std::ostream& out, const std::string& program) {
     out << "  " << head << std::string(width - head.size() + 2, ' ') << f.help << "\n";
   }
   out << "\nExit status: 0 ok; 2 bad input (named); 3 the residuals reject the fit (CALIB.toml not written without "
-         "--force); 1 anything else.\n";
+         "--force); 1 anything else.\n\nexample:\n  "
+      << program << " --config robot.toml --mocap take.csv --joints joints.csv --out calib.toml --residuals r.csv\n";
 }
 
 /// Parses the arguments (without the program name) into `o`. Returns -1 when the caller should go on, 0 after
