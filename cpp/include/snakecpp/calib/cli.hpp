@@ -8,9 +8,10 @@
 ///
 /// Tutorial
 /// --------
-///     snakecpp::calib::CliOptions o;
-///     std::ostringstream err;
-///     if (int rc = snakecpp::calib::parse_cli({"--config", "robot.toml", ...}, o, err); rc >= 0) return rc;
+///     snakecpp::calib::CliOptions o;                      // or fill it in directly
+///     const std::vector<std::string> args(argv + 1, argv + argc);
+///     if (int rc = snakecpp::calib::parse_cli(args, o, std::cout, std::cerr, "snake-calibrate"); rc >= 0)
+///       return rc;                                          // --help (0) or a bad command line (2)
 ///     return snakecpp::calib::run_cli(o, "snake-calibrate", std::cout, std::cerr);
 ///
 /// Exit status of run_cli: 0 success; 2 bad input, or data that cannot support the fit (the message names the
