@@ -2,6 +2,9 @@
 // control loop, virtual time, the watchdog, and every injected fault ending in a successful retry or a clear
 // error that names the servo.
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <stdlib.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -490,7 +493,7 @@ TEST(DxlBus, APartialPacketIsDroppedAfterThePacketTimeoutSoTheNextPingIsAnswered
   const double timeout = EmulatorOptions{}.packet_timeout;
   ASSERT_GT(timeout, 0.0);
   for (int k = 0; k < 5; ++k) {
-    bus.port().write_all(kFalseHeader.data(), kFalseHeader.size());
+    ASSERT_TRUE(bus.port().write_all(kFalseHeader.data(), kFalseHeader.size()));
     std::this_thread::sleep_for(std::chrono::duration<double>(5 * timeout));
     EXPECT_TRUE(ping_once(bus)) << "burst " << k;
   }
@@ -503,7 +506,7 @@ TEST(DxlBus, APartialPacketIsDroppedAfterThePacketTimeoutSoTheNextPingIsAnswered
   Bus bus2;
   bus2.open(old.port_path(), bus_options());
   ASSERT_TRUE(ping_once(bus2));
-  bus2.port().write_all(kFalseHeader.data(), kFalseHeader.size());
+  ASSERT_TRUE(bus2.port().write_all(kFalseHeader.data(), kFalseHeader.size()));
   std::this_thread::sleep_for(std::chrono::duration<double>(5 * timeout));
   EXPECT_FALSE(ping_once(bus2));
   EXPECT_EQ(old.stats().rx_timeouts, 0u);
@@ -522,9 +525,9 @@ TEST(DxlBus, APauseShorterThanThePacketTimeoutKeepsThePacket) {
   encode_ping(ping, 1);
   for (std::size_t cut : {std::size_t{3}, std::size_t{7}, ping.size() - 1}) {
     bus.port().flush_input();
-    bus.port().write_all(ping.data(), cut);
+    ASSERT_TRUE(bus.port().write_all(ping.data(), cut));
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    bus.port().write_all(ping.data() + cut, ping.size() - cut);
+    ASSERT_TRUE(bus.port().write_all(ping.data() + cut, ping.size() - cut));
     Parser parser;
     Packet reply;
     std::uint8_t buf[64];
@@ -624,4 +627,77 @@ TEST(DxlSerial, NonStandardRateAndTimeouts) {
   EXPECT_THROW(bad.open(emu.port_path(), so), std::invalid_argument);
   so.baud = 57600;
   EXPECT_THROW(bad.open("/dev/does-not-exist", so), std::system_error);
+}
+
+namespace {
+/// A pseudo-terminal whose master side nobody reads until drain(): what a servo bus looks like when its reader
+/// stalls (the emulator stopped, an adapter that stopped sending).
+struct UnreadPty {
+  int master = -1;
+  std::string slave;
+  UnreadPty() {
+    master = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK);
+    if (master >= 0 && ::grantpt(master) == 0 && ::unlockpt(master) == 0) slave = ::ptsname(master);
+  }
+  ~UnreadPty() {
+    if (master >= 0) ::close(master);
+  }
+  std::size_t drain() {
+    std::uint8_t buf[4096];
+    std::size_t total = 0;
+    ssize_t r;
+    while ((r = ::read(master, buf, sizeof buf)) > 0) total += static_cast<std::size_t>(r);
+    return total;
+  }
+};
+/// Writes 1 KiB blocks through `port` until a write reports the stall; returns the blocks written whole.
+int fill_until_stalled(SerialPort& port, int max_blocks = 4096) {
+  const std::vector<std::uint8_t> block(1024, 0x55);
+  for (int k = 0; k < max_blocks; ++k)
+    if (!port.write_all(block.data(), block.size())) return k;
+  return -1;
+}
+}  // namespace
+
+TEST(SerialPort, AWriteToAStalledLineEndsAfterItsWireTimeAndTheAllowance) {
+  // Issue 16's note: a write used to wait for as long as the output buffer stayed full, so a stalled bus could hold
+  // the safe stop past its 2 s bound. Now a write gives up after timeout_for(n), and says so.
+  UnreadPty pty;
+  ASSERT_FALSE(pty.slave.empty());
+  SerialPort port;
+  port.open(pty.slave, {kBaud, 0.004, false});
+  const int blocks = fill_until_stalled(port);
+  ASSERT_GT(blocks, 0) << "the pseudo-terminal took no whole block, or never filled";
+  const std::vector<std::uint8_t> block(1024, 0x55);
+  const double bound = port.timeout_for(block.size());
+  for (int k = 0; k < 3; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_FALSE(port.write_all(block.data(), block.size()));
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_GE(took, bound - 1e-3);
+    EXPECT_LT(took, bound + 0.05);  // a poll slice of 10 ms, and scheduling
+  }
+  // Once the line drains again, writes go through.
+  EXPECT_GE(pty.drain(), static_cast<std::size_t>(blocks) * block.size());
+  EXPECT_TRUE(port.write_all(block.data(), block.size()));
+}
+
+TEST(DxlBus, AStalledLineIsATimeoutPerAttemptNotAHang) {
+  UnreadPty pty;
+  ASSERT_FALSE(pty.slave.empty());
+  SerialPort filler;  // a second opening of the same line fills its output buffer
+  filler.open(pty.slave, {kBaud, 0.004, false});
+  ASSERT_GT(fill_until_stalled(filler), 0);
+  BusOptions o = bus_options();
+  o.serial.latency_allowance_s = 0.004;
+  o.serial.low_latency = false;
+  Bus bus;
+  bus.open(pty.slave, o);
+  const auto t0 = std::chrono::steady_clock::now();
+  const BusStatus st = bus.ping(1);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(st.fault, Fault::kTimeout) << st.message();
+  EXPECT_EQ(st.attempts, o.retries + 1);
+  EXPECT_EQ(bus.stats().timeouts, static_cast<std::size_t>(o.retries + 1));
+  EXPECT_LT(took, (o.retries + 1) * (bus.port().timeout_for(14) + 0.02));
 }

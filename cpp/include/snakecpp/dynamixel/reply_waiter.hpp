@@ -113,8 +113,15 @@ class ReplyWaiter {
       BusStatus st = reply.start();
       st.instruction = tx[kPrefixBytes];
       try {
-        send(tx);
-        await(reply, reply.window().timeout_s(port_, options_.return_delay_s), st);
+        if (send(tx)) {
+          await(reply, reply.window().timeout_s(port_, options_.return_delay_s), st);
+        } else {
+          // The output stayed full for the packet's wire time: the line is stalled. A timeout like a reply that
+          // never came (transient: retried), so that a stall costs bounded time.
+          st.fault = Fault::kTimeout;
+          st.error = 0;
+          ++stats_.timeouts;
+        }
       } catch (const std::system_error& e) {
         // The port itself failed (EIO: the adapter or the device is gone): a status like any other fault, so
         // that the caller's safe stop still runs; retrying a dead port only delays it.
@@ -137,11 +144,12 @@ class ReplyWaiter {
 
  private:
   /// Flushes the input and sends `tx`: whatever arrives from now on can only answer this request (or be
-  /// a very late answer to an earlier one; see the warning in bus.hpp).
-  void send(const std::vector<std::uint8_t>& tx) {
+  /// a very late answer to an earlier one; see the warning in bus.hpp). False: the output stalled
+  /// (SerialPort::write_all).
+  bool send(const std::vector<std::uint8_t>& tx) {
     port_.flush_input();
     parser_.reset();
-    port_.write_all(tx.data(), tx.size());
+    return port_.write_all(tx.data(), tx.size());
   }
 
   /// Reads what arrives within `timeout_s` into the parser.

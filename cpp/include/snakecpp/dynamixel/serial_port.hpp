@@ -27,9 +27,11 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <climits>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -164,21 +166,32 @@ class SerialPort {
     return static_cast<double>(bytes) * byte_time_s() + extra_s + options_.latency_allowance_s;
   }
 
-  /// Writes all `n` bytes (waits while the output buffer is full). \throws std::system_error on failure.
-  void write_all(const std::uint8_t* data, std::size_t n) {
+  /// Writes all `n` bytes, waiting while the output buffer is full, but no longer than timeout_for(n): the bytes'
+  /// wire time plus the latency allowance. Returns false when the buffer stayed full until then (part of the bytes
+  /// may have gone out). A line that drains at its baud rate never takes that long; one that does not (a stalled
+  /// reader on the pseudo-terminal, an adapter that stopped sending) would otherwise block the caller for as long
+  /// as the stall lasts, and the safe stop's time bound with it. \throws std::system_error on an I/O error.
+  [[nodiscard]] bool write_all(const std::uint8_t* data, std::size_t n) {
+    const double deadline = detail::monotonic_s() + timeout_for(n);
     std::size_t done = 0;
     while (done < n) {
       const ssize_t w = ::write(fd_, data + done, n - done);
       if (w > 0) {
         done += static_cast<std::size_t>(w);
       } else if (w < 0 && (errno == EAGAIN || errno == EINTR)) {
+        const double left = deadline - detail::monotonic_s();
+        if (left <= 0) {
+          bytes_written_ += done;
+          return false;
+        }
         pollfd p{fd_, POLLOUT, 0};
-        ::poll(&p, 1, 10);
+        ::poll(&p, 1, static_cast<int>(std::ceil(std::min(left, 0.010) * 1e3)));
       } else {
         fail("write");
       }
     }
     bytes_written_ += n;
+    return true;
   }
 
   /// Reads whatever arrives within `timeout_s` (returns as soon as at least one byte is there; 0 on
