@@ -355,7 +355,8 @@ EXAMPLES = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "
 )
 def test_mujoco_config_errors_name_the_key(tmp_path, extra, message):
     config = tmp_path / "bad.toml"
-    config.write_text(f'include = ["{os.path.join(EXAMPLES, "caging.toml")}"]\n{extra}')
+    # On tracking_paper.toml: caging.toml places its object (x, y), which the two [object] cases must not have.
+    config.write_text(f'include = ["{os.path.join(EXAMPLES, "tracking_paper.toml")}"]\n{extra}')
     with pytest.raises(ValueError, match=message):
         snakecpp.simulate(config, tmp_path / "out", engine="mujoco", progress=False)
     assert not (tmp_path / "out" / "log.csv").exists()  # refused before anything ran
@@ -378,6 +379,7 @@ def test_lift_hold_and_support_condition_columns(tmp_path):
 
     s = snakecpp.simulate(os.path.join(EXAMPLES, "caging.toml"), tmp_path, engine="mujoco", progress=False,
                           overrides={"control.duration": 4.5, "modes.min_support_margin": 0.01,
+                                     "modes.support_margin_predict": False, "modes.n_g": 4,  # the paper's 80
                                      "engine.lift_hold": 0.1}).summary
     log = read_log(tmp_path)
     assert len(log) == 90 == s["steps"] and {"candidates_ok", "held", "caged"} <= set(log.columns)

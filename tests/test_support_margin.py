@@ -42,7 +42,10 @@ def test_support_margin_is_the_distance_to_the_hull_of_the_grounded_tyres():
 
 
 def test_loop_selects_only_modes_that_stand(tmp_path):
-    cfg = sc.load_config(EXAMPLES / "caging.toml", {"modes.min_support_margin": 0.01})
+    # The paper's 80 candidates and its selection (largest V_m now) on the caging shape: caging.toml itself has five
+    # grounded wheels and the predictive selection.
+    cfg = sc.load_config(EXAMPLES / "caging.toml", {"modes.min_support_margin": 0.01, "modes.n_g": 4,
+                                                    "modes.support_margin_predict": False, "control.horizon": 0.0})
     loop = sc.ControlLoop(cfg)
     head, phi = loop.initial_state()
     np.testing.assert_allclose(phi, PHI_CAGING)
@@ -73,6 +76,6 @@ def test_support_condition_keys_are_checked():
     with pytest.raises(ValueError, match=r"\[modes\] min_support_margin = 0.5 is out of range"):
         sc.load_config(EXAMPLES / "caging.toml", {"modes.min_support_margin": 0.5})
     with pytest.raises(ValueError, match="support_margin_predict needs min_support_margin"):
-        sc.load_config(EXAMPLES / "caging.toml", {"modes.support_margin_predict": True})
+        sc.load_config(EXAMPLES / "tracking_paper.toml", {"modes.support_margin_predict": True})
     with pytest.raises(ValueError, match=r"\[robot\] wheel_track = -1 is out of range"):
         sc.load_config(EXAMPLES / "caging.toml", {"robot.wheel_track": -1.0})
