@@ -379,7 +379,8 @@ def test_lift_hold_and_support_condition_columns(tmp_path):
 
     s = snakecpp.simulate(os.path.join(EXAMPLES, "caging.toml"), tmp_path, engine="mujoco", progress=False,
                           overrides={"control.duration": 4.5, "modes.min_support_margin": 0.01,
-                                     "modes.support_margin_predict": False, "modes.n_g": 4,  # the paper's 80
+                                     "modes.support_margin_predict": False,
+                                     "modes.n_g": 4, "modes.n_l": 4,  # the paper's 80 candidates
                                      "engine.lift_hold": 0.1}).summary
     log = read_log(tmp_path)
     assert len(log) == 90 == s["steps"] and {"candidates_ok", "held", "caged"} <= set(log.columns)

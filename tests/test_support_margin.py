@@ -42,9 +42,9 @@ def test_support_margin_is_the_distance_to_the_hull_of_the_grounded_tyres():
 
 
 def test_loop_selects_only_modes_that_stand(tmp_path):
-    # The paper's 80 candidates and its selection (largest V_m now) on the caging shape: caging.toml itself has five
+    # The paper's 80 candidates and its selection (largest V_m now) on the caging shape: caging.toml itself has six
     # grounded wheels and the predictive selection.
-    cfg = sc.load_config(EXAMPLES / "caging.toml", {"modes.min_support_margin": 0.01, "modes.n_g": 4,
+    cfg = sc.load_config(EXAMPLES / "caging.toml", {"modes.min_support_margin": 0.01, "modes.n_g": 4, "modes.n_l": 4,
                                                     "modes.support_margin_predict": False, "control.horizon": 0.0})
     loop = sc.ControlLoop(cfg)
     head, phi = loop.initial_state()
