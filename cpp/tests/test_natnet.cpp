@@ -393,8 +393,11 @@ struct ServerThread {
         server.serve_commands(0.005);
         f.frame = ++frames;
         f.bodies[0].position[0] = 0.001f * static_cast<float>(f.frame);
-        f.stamp_mid_exposure = server.ticks_now() - 20000;  // 2 ms before transmit at 10 MHz
-        f.stamp_transmit = server.ticks_now();
+        // One reading of the clock for both stamps, so that the latency is exactly 2 ms at 10 MHz: two readings were
+        // 13 ticks apart under ASan, and the 1 us check of the latency failed on the fixture, not on the client.
+        const auto now = server.ticks_now();
+        f.stamp_mid_exposure = now - 20000;  // 2 ms before transmit
+        f.stamp_transmit = now;
         server.send_frame(f);
         if (f.frame == forge_at) {
           FrameOfData forged = f;
