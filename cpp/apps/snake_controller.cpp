@@ -27,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "snakecpp/io/atomic_file.hpp"
 #include "snakecpp/io/config/config.hpp"
 #include "snakecpp/dynamixel/driver.hpp"
 #include "snakecpp/dynamixel/emulator.hpp"
@@ -138,79 +139,21 @@ void write_ids(std::FILE* f, const std::vector<int>& v) {
   std::fputc(']', f);
 }
 
-/// A summary file written atomically: the text goes to a temporary file in the same directory (so that the rename
-/// cannot cross file systems), which is flushed, synced and renamed onto `path` only when every byte was written.
-/// So `path` is either complete or absent (or the previous run's, whole): a full disk or a crash never leaves it
-/// empty or cut short (a 0-byte controller.json was found after a full disk, issue 16). On failure the temporary
-/// is removed and the error is said on stderr.
-class AtomicFile {
- public:
-  explicit AtomicFile(std::string path) : path_(std::move(path)), tmp_(path_ + ".XXXXXX") {
-    const int fd = ::mkstemp(tmp_.data());
-    if (fd < 0) {
-      error_ = errno;
-      return;
-    }
-    ::fchmod(fd, 0644);  // mkstemp's 0600 would differ from the other outputs (umask applies to those)
-    f_ = ::fdopen(fd, "w");
-    if (!f_) {
-      error_ = errno;
-      ::close(fd);
-      ::unlink(tmp_.c_str());
-    }
-  }
-  AtomicFile(const AtomicFile&) = delete;
-  AtomicFile& operator=(const AtomicFile&) = delete;
-  ~AtomicFile() {
-    if (!f_) return;
-    std::fclose(f_);  // commit() was not reached: nothing replaces `path`
-    ::unlink(tmp_.c_str());
-  }
-  /// The stream to write to (nullptr when the temporary could not be made: commit() then reports it).
-  std::FILE* get() const { return f_; }
-  /// Flushes, syncs, closes and renames. Returns false (and says why on stderr) if any step failed.
-  bool commit() {
-    if (!f_) return report("cannot create a temporary file beside it");
-    const bool written = std::fflush(f_) == 0 && !std::ferror(f_);
-    if (!written) error_ = errno;
-    const bool synced = written && ::fsync(::fileno(f_)) == 0;
-    if (written && !synced) error_ = errno;
-    const bool closed = std::fclose(f_) == 0;
-    if (synced && !closed) error_ = errno;
-    f_ = nullptr;
-    if (!(written && synced && closed)) {
-      ::unlink(tmp_.c_str());
-      return report("writing it failed");
-    }
-    if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
-      error_ = errno;
-      ::unlink(tmp_.c_str());
-      return report("renaming the temporary onto it failed");
-    }
-    return true;
-  }
+bool summary_not_written(const snakecpp::io::AtomicFile& file) {
+  std::cerr << "snake-controller: " << file.error() << " (nothing left there; the summary is on stderr only)\n";
+  return false;
+}
 
- private:
-  bool report(const char* what) const {
-    std::cerr << "snake-controller: cannot write " << path_ << ": " << what << ": "
-              << std::strerror(error_ ? error_ : EIO) << " (nothing left there; the summary is on stderr only)\n";
-    return false;
-  }
-  std::string path_;
-  std::string tmp_;
-  std::FILE* f_ = nullptr;
-  int error_ = 0;
-};
-
-/// Writes controller.json (atomically, AtomicFile). Returns whether it was written.
+/// Writes controller.json (atomically: io/atomic_file.hpp). Returns whether it was written; if not, says why on
+/// stderr.
 bool write_result(const std::string& path, const snakecpp::firmware::LoopResult& r, const std::string& config,
                   const std::string& port, int baud, bool emulate, const snakecpp::dynamixel::Emulator* emu,
                   const std::string& source_name, const std::string& source_stats,
                   const RealtimeSetup& rt) {
   using namespace snakecpp::firmware;
-  AtomicFile file(path);
+  snakecpp::io::AtomicFile file(path);
   std::FILE* f = file.get();
-  if (!f) return file.commit();
+  if (!f) return summary_not_written(file);
   std::fprintf(f, "{\n  \"cause\": \"%s\",\n  \"exit_code\": %d,\n  \"message\": \"%s\",\n", stop_cause_name(r.cause),
                exit_code(r.cause), json_escape(r.message).c_str());
   std::fprintf(f, "  \"config\": \"%s\",\n  \"port\": \"%s\",\n  \"baud\": %d,\n  \"emulated\": %s,\n",
@@ -294,7 +237,7 @@ bool write_result(const std::string& path, const snakecpp::firmware::LoopResult&
                  es.bytes_in, es.bytes_out, es.packets_in, es.replies, es.dropped, es.corrupted, es.garbage, es.late);
   }
   std::fprintf(f, "\n}\n");
-  return file.commit();
+  return file.commit() || summary_not_written(file);
 }
 
 }  // namespace

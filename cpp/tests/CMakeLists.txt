@@ -19,6 +19,7 @@ target_link_libraries(test_mode_selection PRIVATE snakecpp_config)
 # The smallest eigenvalue of the Gram matrix (min s(Bt) of V_m) against Eigen's eigen-solver.
 snakecpp_add_test(test_min_eigenvalue test_min_eigenvalue.cpp)
 snakecpp_add_test(test_log_writer test_log_writer.cpp)
+snakecpp_add_test(test_atomic_file test_atomic_file.cpp)
 snakecpp_add_test(test_config test_config.cpp)
 target_link_libraries(test_config PRIVATE snakecpp_config)
 # The loop, the kinematic engine and the runner over both models (one typed suite; no allocation in the step).
