@@ -42,6 +42,19 @@ RANDOM_TARGET_0 = ("[target]\ntype = \"linear\"\nt_end = 120.0\nw_e = [0.0094572
                    "-1.1179055465305456, -1.0569703118405809, 0.8605921513130079, 0.09881376047136808]\n")
 
 
+def file_size_limit(limit: int):
+    """A preexec_fn: files of the child may grow to `limit` bytes; a write past it writes up to the limit and then
+    fails with EFBIG, as a disk that fills up mid-row fails with ENOSPC. SIGXFSZ is ignored (it would end the
+    child), which an exec keeps."""
+    import resource
+    import signal
+
+    def apply():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, resource.RLIM_INFINITY))
+    return apply
+
+
 def tracking_variant(tmp_path: Path, name: str, control: str, target: str = RANDOM_TARGET_0):
     """Configuration A of docs/joint_limits.md, which these kinematic scenarios were measured with: the paper's
     settings (examples/tracking_paper.toml) with the predictive selection and reselect_on_stop, as

@@ -16,7 +16,7 @@ import pytest
 from snakecpp import _core, calibrate
 from snakecpp.testing.synthetic_take import Truth, make_recording, write_config, z_scores
 
-from conftest import installed_program
+from conftest import file_size_limit, installed_program
 
 
 @pytest.fixture(scope="module")
@@ -423,3 +423,36 @@ def test_snake_calibrate_refuses_a_bad_command_line(argv, message, tmp_path):
     # argparse's own words (a stray flag is reported by the top-level parser), but the same status and the flag named.
     flag = message.split()[-1] if message.startswith("unknown") else message.split()[0]
     assert py.returncode == 2 and "error:" in py.stderr and flag in py.stderr, py.stderr
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="RLIMIT_FSIZE and SIGXFSZ as on Linux")
+@pytest.mark.parametrize("entry", ["snake-calibrate", "snakecpp calibrate"])
+def test_a_full_disk_exits_2_naming_the_file_and_leaves_no_short_file(tmp_path, entry):
+    """A write that fails part-way is an error naming the file and the reason, not a calibration: CALIB.toml and
+    the residuals are each whole or absent, and a previous CALIB.toml stays whole (a short one would load as a
+    config include without complaint)."""
+    truth = Truth()
+    mocap, joints = make_recording(tmp_path, truth, seed=41, duration=30)
+    config = write_config(tmp_path / "robot.toml", truth)
+    out, residuals = tmp_path / "calib.toml", tmp_path / "residuals.csv"
+    argv = ([installed_program("snake-calibrate")] if entry == "snake-calibrate"
+            else [sys.executable, "-m", "snakecpp", "calibrate", "--no-plot"])
+    argv += ["--config", str(config), "--mocap", str(mocap), "--joints", str(joints), "--out", str(out),
+             "--residuals", str(residuals)]
+    previous = "# a previous calibration\n[calibration]\nlink_length = 0.07\n"
+    # 20 kB holds CALIB.toml (about 1 kB) but not the residuals (one row per frame: about 300 kB): CALIB.toml is
+    # written, the residuals are not, and the run says so.
+    p = subprocess.run(argv, capture_output=True, text=True, preexec_fn=file_size_limit(20_000), timeout=300)
+    assert p.returncode == 2, p.stderr
+    assert "Traceback" not in p.stderr
+    assert f"cannot write {residuals}: writing it failed: File too large" in p.stderr, p.stderr
+    assert not residuals.exists()
+    assert [f.name for f in tmp_path.iterdir() if f.name.startswith("residuals")] == []
+    assert "link_length" in tomllib.loads(out.read_text())["calibration"]
+    # 100 bytes hold neither: the previous CALIB.toml stays as it was.
+    out.write_text(previous)
+    p = subprocess.run(argv, capture_output=True, text=True, preexec_fn=file_size_limit(100), timeout=300)
+    assert p.returncode == 2, p.stderr
+    assert f"cannot write {out}: writing it failed: File too large" in p.stderr, p.stderr
+    assert out.read_text() == previous
+    assert sorted(f.name for f in tmp_path.iterdir() if f.name.startswith("calib")) == ["calib.toml"]

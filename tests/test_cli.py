@@ -10,7 +10,7 @@ import snakecpp as sc
 from snakecpp.cli import main
 from snakecpp.logs import read_log
 
-from conftest import EXAMPLES
+from conftest import EXAMPLES, file_size_limit
 
 REQUIRED = (["t", "x_h", "y_h", "theta_h", "x_k", "y_k", "theta_k", "xd_h", "yd_h", "thetad_h", "xd_k", "yd_k",
              "thetad_k"] + [f"e_{i}" for i in range(6)] + [f"phi_{i}" for i in range(9)] + [f"u_{i}" for i in range(9)]
@@ -78,19 +78,6 @@ def test_missing_config_and_bad_arguments(tmp_path, capsys):
     assert capsys.readouterr().out.strip() == "80"
 
 
-def _file_size_limit(limit):
-    """A preexec_fn: files of the child may grow to `limit` bytes; a write past it writes up to the limit and then
-    fails with EFBIG, as a disk that fills up mid-row fails with ENOSPC. SIGXFSZ is ignored (it would end the
-    child), which an exec keeps."""
-    import resource
-    import signal
-
-    def apply():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, resource.RLIM_INFINITY))
-    return apply
-
-
 @pytest.mark.skipif(sys.platform != "linux", reason="RLIMIT_FSIZE and SIGXFSZ as on Linux")
 def test_simulate_on_a_full_disk_exits_2_naming_the_log_and_keeps_its_whole_rows(tmp_path):
     """Issue 16: the run's writes failing part-way is an error naming the file and the reason (exit 2, no
@@ -98,7 +85,7 @@ def test_simulate_on_a_full_disk_exits_2_naming_the_log_and_keeps_its_whole_rows
     cfg = short_config(tmp_path)
     run = tmp_path / "run"
     p = subprocess.run([sys.executable, "-m", "snakecpp", "simulate", str(cfg), "--out", str(run), "--quiet"],
-                       capture_output=True, text=True, preexec_fn=_file_size_limit(20_000), timeout=120)
+                       capture_output=True, text=True, preexec_fn=file_size_limit(20_000), timeout=120)
     assert p.returncode == 2, p.stderr
     assert "Traceback" not in p.stderr
     assert f"{run / 'log.csv'}" in p.stderr and "File too large" in p.stderr, p.stderr

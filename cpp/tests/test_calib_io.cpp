@@ -4,10 +4,12 @@
 
 #include <cmath>
 #include <functional>
+#include <set>
 #include <sstream>
 #include <string>
 
 #include "snakecpp/calib/calibration.hpp"
+#include "snakecpp/calib/cli.hpp"
 #include "snakecpp/calib/joint_log_writer.hpp"
 #include "snakecpp/calib/motive_csv_writer.hpp"
 #include "test_calib_synth.hpp"
@@ -339,6 +341,39 @@ TEST(CalibWriters, JointLogRoundTripsThroughTheReader) {
     const double pmax = std::max(std::abs(rows[k][1]), std::abs(rows[k][3]));
     EXPECT_NEAR(log.max_abs_pitch[k], pmax, 1e-9);
   }
+}
+
+TEST(CalibCli, EveryValueFlagSetsItsOwnFieldAndNoSwitchSetsOne) {
+  // detail::value_field is the one map from flag names to fields, for parsing and for the required check: a flag
+  // added to cli_flags() without a field would be refused as unknown, and a required one never checked.
+  calib::CliOptions o;
+  std::set<const std::string*> fields;
+  for (const auto& f : calib::cli_flags()) {
+    const std::string* field = calib::detail::value_field(o, f.name);
+    if (f.metavar) {
+      ASSERT_NE(field, nullptr) << f.name;
+      EXPECT_TRUE(fields.insert(field).second) << f.name << " shares a field";
+    } else {
+      EXPECT_EQ(field, nullptr) << f.name;
+      EXPECT_FALSE(f.required) << f.name;
+    }
+  }
+  std::ostringstream out, err;
+  const std::vector<std::string> args = {"--out", "c.toml", "--config", "r.toml", "--residuals", "res.csv",
+                                         "--joints", "j.csv", "--mocap", "m.csv", "--quiet"};
+  ASSERT_EQ(calib::parse_cli(args, o, out, err, "snake-calibrate"), -1) << err.str();
+  EXPECT_EQ(o.config, "r.toml");
+  EXPECT_EQ(o.mocap, "m.csv");
+  EXPECT_EQ(o.joints, "j.csv");
+  EXPECT_EQ(o.out, "c.toml");
+  EXPECT_EQ(o.residuals, "res.csv");
+  EXPECT_TRUE(o.quiet);
+  EXPECT_FALSE(o.force);
+  calib::CliOptions missing;
+  EXPECT_EQ(calib::parse_cli({"--config", "r.toml", "--mocap", "m.csv", "--out", "c.toml"}, missing, out, err,
+                             "snake-calibrate"),
+            2);
+  EXPECT_NE(err.str().find("snake-calibrate: error: --joints is required"), std::string::npos) << err.str();
 }
 
 }  // namespace

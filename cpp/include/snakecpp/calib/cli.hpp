@@ -15,20 +15,21 @@
 ///     return snakecpp::calib::run_cli(o, "snake-calibrate", std::cout, std::cerr);
 ///
 /// Exit status of run_cli: 0 success; 2 bad input, or data that cannot support the fit (the message names the
-/// problem); 3 the fit ran but its residuals reject it (reduced chi^2 above [calibration] max_reduced_chi2: --out
+/// problem), or an output that could not be written (each is written whole or not at all); 3 the fit ran but its residuals reject it (reduced chi^2 above [calibration] max_reduced_chi2: --out
 /// is not written unless --force, which writes it with a warning line and still exits 3); 1 anything else.
 #include <algorithm>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <exception>
-#include <fstream>
 #include <ostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "snakecpp/calib/fit.hpp"
 #include "snakecpp/calib/result_toml.hpp"
+#include "snakecpp/io/atomic_file.hpp"
 #include "snakecpp/io/config/config.hpp"
 
 namespace snakecpp::calib {
@@ -67,27 +68,43 @@ struct CliOptions {
   bool force = false;                      ///< --force
 };
 
+namespace detail {
+/// "--name METAVAR" (or "--name" for a switch): how the usage line and the help lines show a flag.
+inline std::string flag_head(const CliFlag& f) {
+  std::string head = f.name;
+  if (f.metavar) head += std::string(" ") + f.metavar;
+  return head;
+}
+
+/// The field of `o` that the value flag `name` sets; nullptr for a switch or an unknown name. The one map from
+/// flag names to fields, used for parsing and for the required-flag check.
+inline std::string* value_field(CliOptions& o, const std::string& name) {
+  if (name == "--config") return &o.config;
+  if (name == "--mocap") return &o.mocap;
+  if (name == "--joints") return &o.joints;
+  if (name == "--out") return &o.out;
+  if (name == "--residuals") return &o.residuals;
+  return nullptr;
+}
+}  // namespace detail
+
 /// The usage line and one line per flag, as `program --help` prints them.
 inline void cli_usage(std::ostream& out, const std::string& program) {
   out << "usage: " << program;
   std::size_t width = 0;
   for (const auto& f : cli_flags()) {
-    std::string item = f.name;
-    if (f.metavar) item += std::string(" ") + f.metavar;
-    out << " " << (f.required ? item : "[" + item + "]");
-    std::string head = f.name;
-    if (f.metavar) head += std::string(" ") + f.metavar;
+    const std::string head = detail::flag_head(f);
+    out << " " << (f.required ? head : "[" + head + "]");
     width = std::max(width, head.size());
   }
   out << "\n\nFit link length, yaw joint zero offsets and the head/tail rigid body poses from an OptiTrack Motive "
          "take and a joint log (docs/calibration.md).\n\n";
   for (const auto& f : cli_flags()) {
-    std::string head = f.name;
-    if (f.metavar) head += std::string(" ") + f.metavar;
+    const std::string head = detail::flag_head(f);
     out << "  " << head << std::string(width - head.size() + 2, ' ') << f.help << "\n";
   }
-  out << "\nExit status: 0 ok; 2 bad input (named); 3 the residuals reject the fit (CALIB.toml not written without "
-         "--force); 1 anything else.\n\nexample:\n  "
+  out << "\nExit status: 0 ok; 2 bad input or an output not written (named); 3 the residuals reject the fit "
+         "(CALIB.toml not written without --force); 1 anything else.\n\nexample:\n  "
       << program << " --config robot.toml --mocap take.csv --joints joints.csv --out calib.toml --residuals r.csv\n";
 }
 
@@ -108,21 +125,14 @@ inline int parse_cli(const std::vector<std::string>& args, CliOptions& o, std::o
     }
     if (a == "--quiet") { o.quiet = true; continue; }
     if (a == "--force") { o.force = true; continue; }
-    std::string* dst = a == "--config"      ? &o.config
-                       : a == "--mocap"     ? &o.mocap
-                       : a == "--joints"    ? &o.joints
-                       : a == "--out"       ? &o.out
-                       : a == "--residuals" ? &o.residuals
-                                            : nullptr;
+    std::string* dst = detail::value_field(o, a);
     if (!dst) return fail("unknown argument " + a);
     if (i + 1 >= args.size()) return fail(a + " needs a value");
     *dst = args[++i];
   }
   for (const auto& f : cli_flags()) {
-    if (!f.required) continue;
-    const std::string name = f.name;
-    const std::string& v = name == "--config" ? o.config : name == "--mocap" ? o.mocap : name == "--joints" ? o.joints : o.out;
-    if (v.empty()) return fail(name + " is required");
+    const std::string* v = detail::value_field(o, f.name);  // every required flag takes a value (CalibCli test)
+    if (f.required && v && v->empty()) return fail(std::string(f.name) + " is required");
   }
   return -1;
 }
@@ -159,26 +169,30 @@ inline int run_cli(const CliOptions& o, const std::string& program, std::ostream
   if (result) *result = r;
   // A fit the residuals reject writes no parameters unless asked to: a config that includes them would carry
   // the error into every later run.
+  // Each file is written whole or not at all (io/atomic_file.hpp): a short CALIB.toml on a full disk would load
+  // as a config include without complaint, with parameters missing.
+  auto cannot_write = [&](const io::AtomicFile& f) {
+    err << program << ": error: " << f.error() << "\n";
+    return 2;
+  };
   if (!r.rejected || o.force) {
-    std::ofstream f(o.out);
-    if (!f) {
-      err << program << ": error: cannot write " << o.out << "\n";
-      return 2;
-    }
-    write_calibration_toml(f, r, program + " --mocap " + o.mocap + " --joints " + o.joints);
+    std::ostringstream text;
+    write_calibration_toml(text, r, program + " --mocap " + o.mocap + " --joints " + o.joints);
+    io::AtomicFile f(o.out);
+    f.write(text.str());
+    if (!f.commit()) return cannot_write(f);
   }
   if (!o.residuals.empty()) {
-    std::ofstream f(o.residuals);
-    if (!f) {
-      err << program << ": error: cannot write " << o.residuals << "\n";
-      return 2;
-    }
-    f << "t,initial_x,initial_y,initial_yaw,final_x,final_y,final_yaw\n";
-    f.precision(10);
+    std::ostringstream text;
+    text << "t,initial_x,initial_y,initial_yaw,final_x,final_y,final_yaw\n";
+    text.precision(10);
     for (int k = 0; k < r.residual_final.rows(); ++k)
-      f << r.t[k] << "," << r.residual_initial(k, 0) << "," << r.residual_initial(k, 1) << ","
-        << r.residual_initial(k, 2) << "," << r.residual_final(k, 0) << "," << r.residual_final(k, 1) << ","
-        << r.residual_final(k, 2) << "\n";
+      text << r.t[k] << "," << r.residual_initial(k, 0) << "," << r.residual_initial(k, 1) << ","
+           << r.residual_initial(k, 2) << "," << r.residual_final(k, 0) << "," << r.residual_final(k, 1) << ","
+           << r.residual_final(k, 2) << "\n";
+    io::AtomicFile f(o.residuals);
+    f.write(text.str());
+    if (!f.commit()) return cannot_write(f);
   }
   for (const auto& w : r.warnings) err << program << ": warning: " << w << "\n";
   using detail::format;
