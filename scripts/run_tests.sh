@@ -3,6 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh --test
+source scripts/compiler.sh
 export CMAKE_BUILD_PARALLEL_LEVEL="${CMAKE_BUILD_PARALLEL_LEVEL:-2}"
 # MuJoCo renders offscreen through EGL on the CPU (no display on CI).
 export MUJOCO_GL="${MUJOCO_GL:-egl}"
