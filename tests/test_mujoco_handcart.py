@@ -186,7 +186,7 @@ def test_short_handcart_run_pushes_the_cart_and_keeps_the_relative_pose(tmp_path
     # The cart moved forward with the target (7 s of the 55 s push: 64 mm) and stayed in the forks.
     assert s["cart_travel_target"] == pytest.approx(0.5 * (12.0 - 0.05 - 5.0) / 55, rel=1e-6)  # last row: 11.95 s
     assert s["cart_travel"] > 0.8 * s["cart_travel_target"]
-    # Measured (12 s run, with the example's set_down_first = 0.1 since 17 Dec): travel error 3.4 mm, lateral 1.5 mm,
+    # Measured (12 s run, with the example's set-down of 0.1 s since 17 Dec): travel error 3.4 mm, lateral 1.5 mm,
     # relative pose change 5.4 mm from the physics and 12.4 mm from the mocap (1 mm, 2 mrad noise on each end),
     # position error 10.2 mm (the first switches, while the old mode's wheels are still down; without the set-down
     # these were 1.2, 1.0, 4.6, 11.3 and 5.2 mm, and over 30 seeds the median error is the same with and without).
@@ -220,7 +220,7 @@ def test_cli_runs_the_handcart_on_mujoco(tmp_path, capsys):
 
 def test_set_down_first_keeps_both_modes_wheels_down_at_a_switch(cfg, loop):
     bench = hc.HandcartBench.from_config(cfg, loop)
-    bench.set_down_first = 0.15
+    bench.set_down = 0.15  # [modes] set_down (was [engine] set_down_first)
     bench.reset(*_initial(loop), settle=0.3)
     modes = np.asarray(loop.modes, dtype=bool)
     a, b = modes[10], modes[21]
@@ -231,9 +231,9 @@ def test_set_down_first_keeps_both_modes_wheels_down_at_a_switch(cfg, loop):
     bench.step(0.6)
     assert bench.wheel_heights()[up_a].min() > 0.6 * bench.params.lift_height
     bench.command(np.zeros(21), b)
-    bench.step(0.1)  # within set_down_first: the wheels that b lifts are still down
+    bench.step(0.1)  # within the set-down: the wheels that b lifts are still down
     h = bench.wheel_heights()
-    assert np.abs(h[only_b]).max() < 2e-3  # measured 0.95 mm (6.3-7.6 mm with set_down_first = 0)
+    assert np.abs(h[only_b]).max() < 2e-3  # measured 0.95 mm (6.3-7.6 mm with set_down = 0)
     bench.step(0.5)  # after it: b's lifted wheels are up
     assert bench.wheel_heights()[up_b].min() > 0.6 * bench.params.lift_height
 

@@ -172,8 +172,15 @@ void bind_config(py::module_& m) {
       .def_readonly("frame_camera", &Engine::frame_camera, doc("engine", "frame_camera").c_str())
       .def_readonly("lift_hold", &Engine::lift_hold, doc("engine", "lift_hold").c_str())
       .def_readonly("pitch_rate", &Engine::pitch_rate, doc("engine", "pitch_rate").c_str())
-      .def_readonly("tail_feedback", &Engine::tail_feedback, doc("engine", "tail_feedback").c_str())
-      .def_readonly("set_down_first", &Engine::set_down_first, doc("engine", "set_down_first").c_str());
+      .def_readonly("tail_feedback", &Engine::tail_feedback, doc("engine", "tail_feedback").c_str());
+
+  py::class_<Modes>(m, "ModesSection",
+                    "[modes] of a Config, read-only: the support condition and the set-down at a switch (the "
+                    "candidates' rules go to the loop; docs/configuration.md).")
+      .def_readonly("min_support_margin", &Modes::min_support_margin, doc("modes", "min_support_margin").c_str())
+      .def_readonly("support_margin_predict", &Modes::support_margin_predict,
+                    doc("modes", "support_margin_predict").c_str())
+      .def_readonly("set_down", &Modes::set_down, doc("modes", "set_down").c_str());
 
   py::class_<Object>(m, "ObjectSection", "[object]: the caged cylinder (planar) or the cart (3D) of the MuJoCo bench.")
       .def(py::init<>(), "The defaults, as a config without [object] gives (present = False).")
@@ -210,6 +217,7 @@ void bind_config(py::module_& m) {
       .def_property_readonly("spatial", [](const Config& c) -> py::object {
         return c.spatial ? py::cast(*c.spatial) : py::none();
       }, "[spatial], or None for a planar config")
+      .def_readonly("modes", &Config::modes, "[modes] (a ModesSection)")
       .def_readonly("engine", &Config::engine, "[engine] (a EngineSection)")
       .def_readonly("object", &Config::object, "[object] (a ObjectSection)")
       .def_readonly("mocap", &Config::mocap, "[mocap] (a MocapSection)")

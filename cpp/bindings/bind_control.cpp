@@ -1,7 +1,8 @@
 // Bindings of the planar controller (control/two_point_controller.hpp), the target, the predictive selection, the
-// kinematic simulator and the planar loop, engine and runner (loop_bindings.hpp).
+// kinematic simulator, the set-down at a mode switch and the planar loop, engine and runner (loop_bindings.hpp).
 #include "loop_bindings.hpp"
 #include "snakecpp/control/mode_selection.hpp"
+#include "snakecpp/control/set_down.hpp"
 #include "snakecpp/control/two_point_controller.hpp"
 #include "snakecpp/planar/simulator.hpp"
 
@@ -50,6 +51,12 @@ const char* kGainsDoc =
     "k_{u,1..3} of eq. (12); km = k_{m,1..2} of eq. (17); c_phi of eq. (13) [rad]; u_lim of eq. (20) [rad/s], 0 = "
     "off; redundancy = \"gradient\" (eq. 9) or \"clamped\" (hard joint limits, with joint_limit [rad], "
     "limit_margin [rad], limit_gain [1/s]); scale_redundant: scale the redundant input into the headroom under u_lim.";
+
+/// SetDown (control/set_down.hpp) for masks of n wheels.
+struct PySetDown {
+  int n;
+  SetDown sd;
+};
 
 /// A selection of PredictiveModeSelector with the state and candidates taken from Python objects.
 template <std::pair<int, double> (PredictiveModeSelector<PlanarModeld>::*Select)(
@@ -228,6 +235,40 @@ void bind_control(py::module_& m) {
           },
           py::arg("head"), py::arg("phi"), py::arg("grounded"), py::arg("u"),
           "(p_h_dot, slip): the least-squares head velocity of the grounded constraints and their residual.");
+
+  py::class_<PySetDown>(m, "SetDown",
+                        "The set-down at a mode switch ([modes] set_down, control/set_down.hpp): for set_down seconds "
+                        "after a switch the wheels grounded in the old or the new mode are commanded down, then the "
+                        "new mode's; a switch during a set-down keeps every wheel down at that moment. For models "
+                        "of n wheels (the 3D model's too).")
+      .def(py::init([](int n, double set_down) {
+             if (n < 1 || n > kMaxWheels)
+               throw std::invalid_argument("SetDown: n = " + std::to_string(n) + " must be 1..32");
+             return PySetDown{n, SetDown(set_down)};
+           }),
+           py::arg("n"), py::arg("set_down"), "A set-down of set_down [s] (0: the switch at once) for n wheels.")
+      .def(
+          "reset", [](PySetDown& self, ArrayLike grounded) { self.sd.reset(to_grounded(grounded, self.n)); },
+          py::arg("grounded"), "The wheels stand as `grounded` (bool, n); no set-down under way.")
+      .def(
+          "command",
+          [](PySetDown& self, double t, ArrayLike grounded) {
+            return from_grounded(self.sd.command(t, to_grounded(grounded, self.n)), self.n);
+          },
+          py::arg("t"), py::arg("grounded"),
+          "The controller runs mode `grounded` from time t [s] on (a new mode starts a set-down at t); returns the "
+          "wheels commanded down at t (bool, n).")
+      .def(
+          "down", [](const PySetDown& self, double t) { return from_grounded(self.sd.down(t), self.n); },
+          py::arg("t"), "The wheels commanded down at time t [s] (not before the last command), bool (n,).")
+      .def(
+          "setting_down", [](const PySetDown& self, double t) { return self.sd.setting_down(t); }, py::arg("t"),
+          "True while a set-down is under way at time t [s].")
+      .def_property_readonly(
+          "mode", [](const PySetDown& self) { return from_grounded(self.sd.mode(), self.n); },
+          "The mode of the last command (bool, n).")
+      .def_property_readonly(
+          "set_down", [](const PySetDown& self) { return self.sd.set_down(); }, "The set-down [s].");
 
   bind_step_record<6>(m, "StepRecord");
   bind_loop<PlanarModeld>(m, "planar");

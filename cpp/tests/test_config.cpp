@@ -84,6 +84,25 @@ TEST(ConfigSchema, MovedKeysNameTheirNewPlace) {
   EXPECT_NE(error_of("[engine]\nkm = [0.3, 1.0]\n").find("use [control] km"), std::string::npos);
   EXPECT_NE(error_of("[mocap]\nnoise = 0.001\n").find("use [mocap] noise_position"), std::string::npos);
   EXPECT_NE(error_of("[mocap]\nangle_noise = 0.001\n").find("use [mocap] noise_yaw"), std::string::npos);
+  // The set-down at a switch moved to [modes] (snake-controller reads it), for either model.
+  EXPECT_NE(error_of("[engine]\nset_down_first = 0.1\n").find("[engine] set_down_first is no longer read here: use "
+                                                              "[modes] set_down"),
+            std::string::npos);
+  const std::string spatial = "[spatial]\npitch = [0, 0, 0, 0, 0, 0]\n";
+  EXPECT_NE(error_of(spatial + "[engine]\nset_down_first = 0.1\n").find("use [modes] set_down"), std::string::npos);
+}
+
+// [modes] set_down: 0 by default, read by both models (the firmware is planar, the handcart bench 3D), 0..0.5 s.
+TEST(ConfigSchema, SetDownIsAModesKeyOfBothModels) {
+  EXPECT_EQ(parse("").modes.set_down, 0.0);
+  EXPECT_DOUBLE_EQ(parse("[modes]\nset_down = 0.1\n").modes.set_down, 0.1);
+  EXPECT_DOUBLE_EQ(parse("[spatial]\npitch = [0, 0, 0, 0, 0, 0]\n[modes]\nset_down = 0.2\n")
+                       .modes.set_down,
+                   0.2);
+  const std::string e = error_of("[modes]\nset_down = 0.6\n");
+  EXPECT_NE(e.find("[modes] set_down"), std::string::npos) << e;
+  EXPECT_NE(e.find("0.5"), std::string::npos) << e;
+  EXPECT_NE(error_of("[modes]\nset_down = -0.1\n").find("[modes] set_down"), std::string::npos);
 }
 
 TEST(ConfigSchema, KeysOfTheOtherModelOrTargetTypeAreRefused) {

@@ -11,7 +11,7 @@ from . import dynamixel
 from . import calib
 from . import firmware
 from . import natnet
-__all__: list[str] = ['Config', 'ConfigKey', 'ControlInput', 'ControlLoop', 'ControlSection', 'ControllerGains', 'Engine', 'EngineSection', 'KinematicEngine', 'KinematicSimulator', 'MAX_WHEELS', 'MocapSection', 'ObjectSection', 'PlanarModel', 'PredictiveModeSelector', 'RobotSection', 'SpatialSection', 'StepRecord', 'Target', 'TargetSection', 'TwoPointController', 'calib', 'candidate_modes', 'config_schema', 'dynamixel', 'firmware', 'hull_margin', 'lift_shape', 'load_config', 'log_columns', 'natnet', 'parse_config', 'run_experiment', 'spatial', 'support_margin', 'tyre_height_matrix', 'wrap_angles']
+__all__: list[str] = ['Config', 'ConfigKey', 'ControlInput', 'ControlLoop', 'ControlSection', 'ControllerGains', 'Engine', 'EngineSection', 'KinematicEngine', 'KinematicSimulator', 'MAX_WHEELS', 'MocapSection', 'ModesSection', 'ObjectSection', 'PlanarModel', 'PredictiveModeSelector', 'RobotSection', 'SetDown', 'SpatialSection', 'StepRecord', 'Target', 'TargetSection', 'TwoPointController', 'calib', 'candidate_modes', 'config_schema', 'dynamixel', 'firmware', 'hull_margin', 'lift_shape', 'load_config', 'log_columns', 'natnet', 'parse_config', 'run_experiment', 'spatial', 'support_margin', 'tyre_height_matrix', 'wrap_angles']
 class PlanarModel:
     """
     Planar kinematic model (Section III): n wheels, 2n links of length l.
@@ -416,11 +416,6 @@ class EngineSection:
         [engine] pitch_rate: MuJoCo planar: speed of the pitch set-points towards a new mode's shape [rad/s]; 0 = at once
         """
     @property
-    def set_down_first(self) -> float:
-        """
-        [engine] set_down_first: MuJoCo 3D: at a switch the new grounded wheels go down this long before others rise [s]
-        """
-    @property
     def settle(self) -> float:
         """
         [engine] settle: MuJoCo: settling on the wheels before t = 0 [s]
@@ -449,6 +444,25 @@ class EngineSection:
     def wheel_radius(self) -> float:
         """
         [engine] wheel_radius: MuJoCo: tyre radius [m]
+        """
+class ModesSection:
+    """
+    [modes] of a Config, read-only: the support condition and the set-down at a switch (the candidates' rules go to the loop; docs/configuration.md).
+    """
+    @property
+    def min_support_margin(self) -> float:
+        """
+        [modes] min_support_margin: leave out candidates whose centre of mass is closer than this to the edge of their grounded tyres (planar) [m]
+        """
+    @property
+    def set_down(self) -> float:
+        """
+        [modes] set_down: at a mode switch the wheels grounded in the old or the new mode stay down this long before the new mode's lifted wheels rise (snake-controller, MuJoCo; the kinematic engine lifts at once) [s]
+        """
+    @property
+    def support_margin_predict(self) -> bool:
+        """
+        [modes] support_margin_predict: the support margin must also hold along the predicted hold (t_sigma)
         """
 class ObjectSection:
     """
@@ -621,6 +635,11 @@ class Config:
     def mocap(self) -> MocapSection:
         """
         [mocap] (a MocapSection)
+        """
+    @property
+    def modes(self) -> ModesSection:
+        """
+        [modes] (a ModesSection)
         """
     @property
     def n(self) -> int:
@@ -814,6 +833,40 @@ class KinematicSimulator:
     def step(self, head: numpy.typing.ArrayLike, phi: numpy.typing.ArrayLike, u: numpy.typing.ArrayLike, grounded: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float]:
         """
         (head, phi, slip) after dt [s] with u [rad/s] held; slip = largest grounded-wheel side velocity [m/s].
+        """
+class SetDown:
+    """
+    The set-down at a mode switch ([modes] set_down, control/set_down.hpp): for set_down seconds after a switch the wheels grounded in the old or the new mode are commanded down, then the new mode's; a switch during a set-down keeps every wheel down at that moment. For models of n wheels (the 3D model's too).
+    """
+    def __init__(self, n: typing.SupportsInt | typing.SupportsIndex, set_down: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        A set-down of set_down [s] (0: the switch at once) for n wheels.
+        """
+    def command(self, t: typing.SupportsFloat | typing.SupportsIndex, grounded: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.bool]:
+        """
+        The controller runs mode `grounded` from time t [s] on (a new mode starts a set-down at t); returns the wheels commanded down at t (bool, n).
+        """
+    def down(self, t: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.bool]:
+        """
+        The wheels commanded down at time t [s] (not before the last command), bool (n,).
+        """
+    def reset(self, grounded: numpy.typing.ArrayLike) -> None:
+        """
+        The wheels stand as `grounded` (bool, n); no set-down under way.
+        """
+    def setting_down(self, t: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+        """
+        True while a set-down is under way at time t [s].
+        """
+    @property
+    def mode(self) -> numpy.typing.NDArray[numpy.bool]:
+        """
+        The mode of the last command (bool, n).
+        """
+    @property
+    def set_down(self) -> float:
+        """
+        The set-down [s].
         """
 class StepRecord:
     """

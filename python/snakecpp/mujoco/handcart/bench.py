@@ -82,11 +82,10 @@ class HandcartBench(PhysicsRobot):
         self._pitch_rate = np.zeros(n - 1)
         self._pitch_lift = np.zeros(n - 1)
         self._mocap = np.zeros(12)
-        #: [s] at a mode switch, the wheels grounded in the old or the new mode stay down this long before the new
-        #: mode's lifted wheels rise (0: switch at once, as the planar bench)
-        self.set_down_first = 0.0
-        self._transition_mask = np.ones(n, dtype=bool)
-        self._transition_until = -np.inf
+        # [modes] set_down: which wheels are down at a switch is the C++ SetDown's (control/set_down.hpp), the
+        # one snake-controller lifts by
+        self._set_down = _core.SetDown(n, 0.0)
+        self._set_down.reset(self.grounded)
 
     @classmethod
     def from_config(cls, cfg, loop) -> "HandcartBench":
@@ -96,8 +95,19 @@ class HandcartBench(PhysicsRobot):
         grip = np.asarray(loop.target.at(cfg.target.grip_time)[0], dtype=float)
         bench = cls(loop.model, cfg.spatial.pitch, grip, robot_params(cfg), cart_params(cfg.object),
                     **sensing_options(cfg))
-        bench.set_down_first = cfg.engine.set_down_first
+        bench.set_down = cfg.modes.set_down
         return bench
+
+    @property
+    def set_down(self) -> float:
+        """[modes] set_down [s]: at a mode switch the wheels grounded in the old or the new mode stay down this long
+        before the new mode's lifted wheels rise (control/set_down.hpp; 0: at once). Set it before :meth:`reset`."""
+        return self._set_down.set_down
+
+    @set_down.setter
+    def set_down(self, seconds: float) -> None:
+        self._set_down = _core.SetDown(self.n, float(seconds))
+        self._set_down.reset(self.grounded)
 
     # ---------------------------------------------------------------------------------------------- model building
     def _build(self) -> str:
@@ -140,7 +150,7 @@ class HandcartBench(PhysicsRobot):
         base[self.raised_pitch] = q[self.raised_column]
         self._place(head[:3] - p.link_length * R[:, 0] + [0.0, 0.0, p.wheel_radius], quat(R), q[:self.n], base)
         self.grounded = np.ones(self.n, dtype=bool)
-        self._transition_until = -np.inf
+        self._set_down.reset(self.grounded)  # settled on every wheel: the first command is a switch
         self._pitch_base, self._pitch_rate = base, np.zeros(self.n - 1)
         self._pitch_lift = np.zeros(self.n - 1)
         x, y, yaw = self.cart_start
@@ -159,11 +169,7 @@ class HandcartBench(PhysicsRobot):
         self._set_u(u)
         self._pitch_rate = np.zeros(self.n - 1)
         self._pitch_rate[self.raised_pitch] = self.u[self.raised_column]
-        if self.set_down_first > 0 and not np.array_equal(g, self.grounded):
-            # A mode switch: first set the new mode's grounded wheels down while the old ones stay down, lift the
-            # others only after set_down_first seconds (the body never stands on fewer wheels than either mode).
-            self._transition_mask = self.grounded | g
-            self._transition_until = self.data.time + self.set_down_first
+        self._set_down.command(self.data.time, g)  # a new mode: a set-down from now
         self.grounded = g.copy()
         self._update_lift()
 
@@ -179,7 +185,7 @@ class HandcartBench(PhysicsRobot):
 
     def _update_lift(self) -> None:
         p = self.params
-        mask = self._transition_mask if self.data.time < self._transition_until - 1e-9 else self.grounded
+        mask = self._set_down.down(self.data.time)  # the mode's wheels, or within a set-down both modes'
         self._pitch_lift = middle_lift(self.n, p.link_length, self.data.qpos[self.yaw_qpos], mask, self.g0,
                                        self.g1, p.lift_height, p.wheel_track, p.pitch_hinge_limit / 2)
 

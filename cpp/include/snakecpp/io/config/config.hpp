@@ -66,12 +66,14 @@ struct Control : LoopSettings {
   bool selection_given = false;         ///< the config set `selection` (else each program's default applies)
 };
 
-/// [modes]: conditions (ii') and (iii), and the support-margin condition.
+/// [modes]: conditions (ii') and (iii), the support-margin condition, and the set-down at a switch (read by every
+/// engine and by snake-controller, unlike [engine], which the firmware does not read).
 struct Modes {
   ModeRules rules;                     ///< planar n_g, n_l, n_c, head_link_in_run
   spatial::SpatialModeRules spatial;   ///< 3D n_g, n_l, n_c over the grounded middle, pin_ends
   double min_support_margin = SupportCondition{}.min_margin;  ///< [m]; NaN: off
   bool support_margin_predict = SupportCondition{}.predict;   ///< also along the predicted hold
+  double set_down = 0.0;               ///< at a switch both modes' wheels stay down this long (control/set_down.hpp) [s]
 };
 
 /// [initial]: the initial state.
@@ -128,7 +130,6 @@ struct Engine {
   double lift_hold = 0.0;             ///< MuJoCo planar: after a mode switch u = 0 for this long [s]
   double pitch_rate = 0.0;            ///< MuJoCo planar: speed of the pitch set-points [rad/s]; 0 = at once
   std::string tail_feedback = "mocap";  ///< MuJoCo 3D: the controller's tail error from the "mocap" tail or the "model"
-  double set_down_first = 0.0;        ///< MuJoCo 3D: at a switch the new grounded wheels go down this long first [s]
 };
 
 /// [object]: what the MuJoCo robot carries. Planar: an upright cylinder caged by the body (Section VI-A); 3D: the
@@ -368,6 +369,10 @@ inline void read_modes(const toml::table& doc, Config& c, Schema* schema, bool s
                                   "grounded tyres (planar) [m]", "off");
   m.support_margin_predict = r.boolean("support_margin_predict", m.support_margin_predict,
                                        "the support margin must also hold along the predicted hold (t_sigma)");
+  m.set_down = r.number("set_down", m.set_down, Range::closed(0, 0.5),
+                        "at a mode switch the wheels grounded in the old or the new mode stay down this long before "
+                        "the new mode's lifted wheels rise (snake-controller, MuJoCo; the kinematic engine lifts at "
+                        "once) [s]");
   r.finish();
   if (spatial && m.rules.head_link_in_run) r.fail("[modes] head_link_in_run applies to the planar model only");
   if (!spatial && r.has("pin_ends")) r.fail("[modes] pin_ends applies to the 3D model only (a [spatial] config)");
@@ -528,21 +533,19 @@ inline void read_engine(const toml::table& doc, Config& c, Schema* schema, bool 
                           "MuJoCo planar: speed of the pitch set-points towards a new mode's shape [rad/s]; 0 = at once");
   e.tail_feedback = r.string("tail_feedback", e.tail_feedback, {"mocap", "model"},
                              "MuJoCo 3D: the controller's tail error against the mocap tail or the model's");
-  e.set_down_first = r.number("set_down_first", e.set_down_first, Range::closed(0, 0.5),
-                              "MuJoCo 3D: at a switch the new grounded wheels go down this long before others rise [s]");
   r.moved("seed", "[mocap] seed");
   r.moved("link_mass", "[robot] link_mass");
   r.moved("wheel_mass", "[robot] wheel_mass");
   r.moved("support_margin", "[modes] min_support_margin");
   r.moved("support_margin_predict", "[modes] support_margin_predict");
   r.moved("km", "[control] km (examples/handcart_mujoco.toml sets it for MuJoCo)");
+  r.moved("set_down_first", "[modes] set_down (snake-controller reads it too)");
   r.finish();
   if (e.lift_angle >= e.pitch_hinge_limit / 2)
     r.fail("[engine] lift_angle = " + TableReader::fmt(e.lift_angle) + " must be < pitch_hinge_limit / 2 = " +
            TableReader::fmt(e.pitch_hinge_limit / 2));
   if (!spatial) {
-    for (const char* k : {"tail_feedback", "set_down_first"})
-      if (r.has(k)) r.fail(std::string("[engine] ") + k + " applies to the 3D model only");
+    if (r.has("tail_feedback")) r.fail("[engine] tail_feedback applies to the 3D model only");
   } else {
     for (const char* k : {"frame_camera", "lift_hold", "pitch_rate"})
       if (r.has(k)) r.fail(std::string("[engine] ") + k + " applies to the planar model only");
