@@ -419,3 +419,42 @@ def test_pitch_profile_makes_a_mode_switch_gentler():
     slow, h, g = _switch_at_rest(0.5)
     assert step > 3 * slow
     assert h[~g].min() > 3e-3 and h[g].max() < 0.5e-3
+
+
+@pytest.mark.parametrize("set_down", [0.1, 0.0])
+def test_set_down_keeps_both_modes_wheels_down_at_a_switch_on_the_planar_engine(tmp_path, set_down):
+    # [modes] set_down on the planar engine, as snake-controller and the handcart bench (control/set_down.hpp): at a
+    # switch from a to b the wheels that b lifts and a grounded stay down for set_down (two steps of 0.05 s), then
+    # b's lifted wheels rise. With set_down = 0 they rise at once (the old behaviour, and the check that this
+    # test can see the difference).
+    from snakecpp.mujoco import MujocoPlanarEngine
+
+    cfg = snakecpp.load_config(os.path.join(EXAMPLES, "caging.toml"), {"modes.set_down": set_down})
+    loop = snakecpp._core.ControlLoop(cfg)
+    eng = MujocoPlanarEngine(cfg, loop, tmp_path)
+    modes = np.asarray(loop.modes, dtype=bool)
+    a = modes[0]
+    b = next(m for m in modes if np.any(a & ~m) and np.any(~a & ~m))  # lifts a wheel a grounds, and one a lifts
+    only_b = a & ~b
+    u, lift = np.zeros(cfg.n), eng.params.lift_height
+
+    def step(mode):
+        eng.measure()
+        eng.apply(u, mode, cfg.dt)
+
+    for _ in range(12):  # 0.6 s of a: its wheels are up
+        step(a)
+    assert eng.robot.wheel_heights()[~a].min() > 0.6 * lift
+    step(b)  # the switch, at step 12
+    h = eng.robot.wheel_heights()
+    if set_down > 0:
+        assert np.abs(h[only_b]).max() < 2e-3  # still down: measured 1.3 mm as the body settles (6.5 mm without)
+        step(b)
+        assert np.abs(eng.robot.wheel_heights()[only_b]).max() < 1e-3  # measured 0.2 mm (4.8 mm without)
+        np.testing.assert_array_equal(eng.robot.grounded, a | b)
+    else:
+        assert h[only_b].min() > 0.6 * lift  # up within the step
+    for _ in range(10):
+        step(b)
+    np.testing.assert_array_equal(eng.robot.grounded, b)
+    assert eng.robot.wheel_heights()[~b].min() > 0.6 * lift

@@ -2,13 +2,15 @@
 
 Every control period the C++ ``ControlLoop`` gets what the robot measures (the latest motion-capture sample of the
 head, ``[mocap] latency`` old, and the encoder reading of the yaw joints) and returns u and the mode; this engine
-lifts the mode's wheels, sends u to the velocity servos and runs the physics for dt. log.csv has the kinematic
+lifts the mode's wheels (at a switch with [modes] set_down, for set_down seconds only those both modes lift, as
+snake-controller does), sends u to the velocity servos and runs the physics for dt. log.csv has the kinematic
 engine's columns, with ``slip`` the largest side slip [m/s] of a grounded, touching wheel over the step, and these
 extra columns:
 
     x_true, y_true, theta_true   the head tip pose from the physics (the mocap is x_h, y_h, theta_h + noise)
     slip_mean                    mean |side slip| over grounded, touching wheels and the step [m/s]
-    lift_min                     lowest clearance of a lifted wheel at the end of the step [m] (NaN: none lifted)
+    lift_min                     lowest clearance of a lifted wheel (one the pitch servos lift) at the end of the
+                                 step [m] (NaN: none lifted)
     ground_max                   highest clearance of a grounded wheel [m]
     support_margin               centre of mass to the edge of the grounded tyres' support polygon at the measured
                                  joint angles [m] (< 0: tips; planar/support_margin.hpp)
@@ -21,7 +23,8 @@ extra columns:
     x_obj, y_obj, caged          with an [object]: its centre and whether it is inside the body's loop (1/0)
     held                         with [engine] lift_hold: 1 where u was held at 0 for part of the step
 
-Every key it reads is in the C++ schema (docs/configuration.md): [engine], [object], [mocap], [robot].
+Every key it reads is in the C++ schema (docs/configuration.md): [engine], [object], [mocap], [robot], [modes]
+set_down.
 """
 from __future__ import annotations
 
@@ -66,6 +69,10 @@ class MujocoPlanarEngine(_core.Engine):
         self.robot = MujocoRobot(self.params, obj=self.obj, **sensing_options(cfg))
         self.robot.reset(head0, phi0, settle=cfg.engine.settle)
         self.robot.pitch_rate = cfg.engine.pitch_rate
+        # [modes] set_down: at a switch the pitch servos lift only what both modes lift for set_down seconds of the
+        # steps' times k dt, as snake-controller does (control/set_down.hpp, the one computation)
+        self.set_down = _core.SetDown(cfg.n, cfg.modes.set_down)
+        self.set_down.reset(self.robot.grounded)
         e = cfg.engine
         self.lift_hold = e.lift_hold
         self.out_dir = Path(out_dir)
@@ -108,7 +115,8 @@ class MujocoPlanarEngine(_core.Engine):
             robot.render(str(self.frame_dir / f"frame_{self.k:05d}.png"), *self.frame_size, **self.view,
                          caption=frame_caption(self.k * self.dt))
             self.next_frame += self.frames_every
-        robot.set_grounded(grounded)
+        down = self.set_down.command(self.k * self.dt, grounded)  # the mode, or within a set-down both modes'
+        robot.set_grounded(down)
         if self.lift_hold > 0 and self.prev_grounded is not None and (grounded != self.prev_grounded).any():
             self.hold_left = self.lift_hold  # lift before move: the pitch servos get lift_hold with the yaw joints still
         self.prev_grounded = grounded
@@ -128,7 +136,7 @@ class MujocoPlanarEngine(_core.Engine):
         slip, slip_mean = grounded_slip(robot.step_slip_max(), robot.step_slip(), grounded)
         cslip, cslip_mean = grounded_slip(robot.step_contact_slip_max(), robot.step_contact_slip(), grounded)
         h = robot.wheel_heights()
-        lift_min = float(h[~grounded].min()) if (~grounded).any() else float("nan")
+        lift_min = float(h[~down].min()) if (~down).any() else float("nan")  # the wheels the pitch servos lift
         ground_max = float(h[grounded].max())
         p = self.params
         margin = _core.support_margin(self.true_model, self._phi_measured, grounded, p.link_mass, p.wheel_mass,
