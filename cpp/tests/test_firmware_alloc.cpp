@@ -9,10 +9,14 @@
 // cycle: a check that cannot see an allocation it should see would pass for any loop.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <new>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "snakecpp/io/config/config.hpp"
 #include "snakecpp/dynamixel/driver.hpp"
@@ -131,12 +135,15 @@ struct Counts {
 };
 
 /// Runs 2 s of the paper's experiment (40 cycles, no homing) on the emulated chain; returns the allocations
-/// counted in cycles 5..38.
-Counts cycle_allocations(const std::string& name, const std::string& extra_bus, bool allocating_source = false) {
+/// counted in cycles 5..38. `extra_control`: more [control] lines (`duration` then replaces the 2 s); `extra`:
+/// more tables.
+Counts cycle_allocations(const std::string& name, const std::string& extra_bus, bool allocating_source = false,
+                         const std::string& extra_control = "", const std::string& extra = "") {
   const std::string dir = ::testing::TempDir() + "fw_alloc_" + name;
   std::filesystem::create_directories(dir);
-  const config::Config cfg =
-      config::parse("[robot]\nn = 9\n[control]\nduration = 2.0\n[bus]\nhoming = false\n" + extra_bus);
+  const std::string duration = extra_control.find("duration") == std::string::npos ? "duration = 2.0\n" : "";
+  const config::Config cfg = config::parse("[robot]\nn = 9\n[control]\n" + duration + extra_control +
+                                           "[bus]\nhoming = false\n" + extra_bus + extra);
   BusConfig bus_cfg = cfg.bus;
   bus_cfg.latency_allowance = bus_cfg.emulator_latency_allowance;
   const JointMap map(cfg.robot.n, bus_cfg);
@@ -173,6 +180,41 @@ TEST(FirmwareLoopAlloc, CycleDoesNotAllocateWithTheInlineLog) {
   const Counts c = cycle_allocations("inline", "log_thread = false\n");
   EXPECT_EQ(c.news, 0u);
   EXPECT_EQ(c.mallocs, 0u);
+}
+
+/// The steps of `dir`/log.csv whose mode differs from the step before.
+std::vector<int> switch_steps(const std::string& dir) {
+  std::ifstream in(dir + "/log.csv");
+  std::string line, prev;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  {
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) header.push_back(c);
+  }
+  const auto col = std::find(header.begin(), header.end(), "grounded") - header.begin();
+  std::vector<int> out;
+  for (int k = 0; std::getline(in, line); ++k) {
+    std::stringstream ss(line);
+    std::string c;
+    for (long i = 0; i <= col; ++i) std::getline(ss, c, ',');
+    if (k > 0 && c != prev) out.push_back(k);
+    prev = c;
+  }
+  return out;
+}
+
+TEST(FirmwareLoopAlloc, CycleDoesNotAllocateThroughASetDown) {
+  // [modes] set_down at the switches of a 0.5 s mode period over 3 s (the kinematic run switches at step 40): the
+  // union's lift shape is solved in the cycle too.
+  const Counts c = cycle_allocations("set_down", "", false, "duration = 3.0\nt_sigma = 0.5\n",
+                                     "[modes]\nset_down = 0.15\n");
+  EXPECT_EQ(c.news, 0u);
+  EXPECT_EQ(c.mallocs, 0u);
+  // The window saw a switch (cycles 5..58 counted; a set-down lasts 3 cycles).
+  int seen = 0;
+  for (int k : switch_steps(::testing::TempDir() + "fw_alloc_set_down")) seen += k >= 5 && k + 2 <= 58;
+  EXPECT_GE(seen, 1);
 }
 
 TEST(FirmwareLoopAlloc, TheWindowSeesAnAllocationInEveryCycle) {

@@ -545,6 +545,144 @@ TEST(FirmwareLoop, SafeStopNeverLeavesAServoTorqueOffWithAGoalVelocityItDidNotZe
   }
 }
 
+namespace {
+
+/// The virtual clock that, at each wait of cycle k, takes the pitch servos' Goal Position: what cycle k-1 wrote.
+/// A restart of the clock (the homing move's, then the experiment's t = 0) starts the record again.
+class GoalRecordingClock final : public LoopClock {
+ public:
+  GoalRecordingClock(double dt, dynamixel::Emulator& emu, const JointMap& map, int n)
+      : LoopClock(dt), inner_(dt, emu), emu_(emu), map_(map), n_(n) {}
+  void resume(double t) override {
+    goals.clear();
+    inner_.resume(t);
+  }
+  double wait(int k, const volatile std::sig_atomic_t* stop) override {
+    const double late = inner_.wait(k, stop);
+    if (k > 0) {
+      std::vector<std::int32_t> g;
+      for (int i = 0; i + 1 < n_; ++i) g.push_back(emu_.state(map_.ids()[JointMap::pitch_index(i)]).goal_position);
+      goals.push_back(g);
+    }
+    return late;
+  }
+  double now() const override { return inner_.now(); }
+  bool realtime() const override { return false; }
+  std::vector<std::vector<std::int32_t>> goals;  ///< goals[k]: the pitch goals cycle k wrote
+
+ private:
+  VirtualClock inner_;
+  dynamixel::Emulator& emu_;
+  const JointMap& map_;
+  int n_;
+};
+
+/// The `grounded` column of `dir`/log.csv, one mask per row.
+std::vector<Grounded> logged_modes(const std::string& dir) {
+  std::ifstream in(dir + "/log.csv");
+  std::string line;
+  std::getline(in, line);
+  const auto header = split(line);
+  std::size_t col = 0;
+  while (col < header.size() && header[col] != "grounded") ++col;
+  std::vector<Grounded> out;
+  while (std::getline(in, line)) {
+    const std::string g = split(line).at(col);
+    Grounded m;
+    for (std::size_t i = 0; i < g.size(); ++i) m.set(i, g[i] == '1');
+    out.push_back(m);
+  }
+  return out;
+}
+
+/// The pitch goals (raw) of the lift pattern that lifts every wheel not in `down`.
+std::vector<std::int32_t> pattern_goals(const JointMap& map, int n, const Grounded& down, double lift_angle) {
+  VectorN<double> pitch;
+  lift_pattern(n, down, lift_angle, pitch);
+  std::vector<std::int32_t> g;
+  for (int i = 0; i + 1 < n; ++i) g.push_back(map.position_raw(JointMap::pitch_index(i), pitch(i)));
+  return g;
+}
+
+struct GoalRun {
+  LoopResult result;
+  std::vector<Grounded> modes;                   ///< the mode of each step (log.csv)
+  std::vector<std::vector<std::int32_t>> goals;  ///< the pitch goals each step wrote to the bus
+};
+
+GoalRun run_recording_goals(const std::string& name, const std::string& text) {
+  GoalRun run;
+  const std::string dir = ::testing::TempDir() + "fw_" + name;
+  std::filesystem::create_directories(dir);
+  const config::Config cfg = config::parse(text);
+  BusConfig bus_cfg = cfg.bus;
+  bus_cfg.latency_allowance = bus_cfg.emulator_latency_allowance;
+  const JointMap map(cfg.robot.n, bus_cfg);
+  dynamixel::EmulatorOptions eo = emulator_options(bus_cfg, true);
+  dynamixel::Emulator emu(eo);
+  place_start_shape(emu, map, cfg.initial.phi, eo.ids);
+  dynamixel::Bus bus;
+  bus.open(emu.port_path(), bus_options(bus_cfg));
+  JointBus joints(bus, map, bus_cfg);
+  SimulatedPoseSource source(cfg, cfg.mocap);
+  GoalRecordingClock clock(cfg.control.dt, emu, map, cfg.robot.n);
+  FirmwareLoop fw(cfg, bus_cfg, cfg.mocap, joints, source, clock, dir);
+  run.result = fw.run();
+  run.goals = clock.goals;
+  run.goals.emplace_back();  // the last cycle's goals, after the run (the safe stop leaves Goal Position alone)
+  for (int i = 0; i + 1 < cfg.robot.n; ++i)
+    run.goals.back().push_back(emu.state(map.ids()[JointMap::pitch_index(i)]).goal_position);
+  run.modes = logged_modes(dir);
+  return run;
+}
+
+}  // namespace
+
+// [modes] set_down at a mode switch: for set_down seconds (3 cycles of 0.05 s here) the pitch goals on the bus are
+// those that lift only what both modes lift (the wheels grounded in either stay down), then the new mode's. With
+// set_down = 0 every cycle's goals are its own mode's (the old behaviour, and the check that the first part sees
+// something).
+TEST(FirmwareLoop, AtAModeSwitchTheWheelsOfBothModesStayDownForSetDown) {
+  const std::string common = "[bus]\nlift_shape = \"pattern\"\n";
+  const config::Config cfg = config::parse(paper_config(10.0, common));
+  const JointMap map(cfg.robot.n, cfg.bus);
+  const int n = cfg.robot.n;
+  const double a = cfg.bus.lift_angle;
+  for (const double set_down : {0.15, 0.0}) {
+    const std::string text = paper_config(10.0, common + "[modes]\nset_down = " + std::to_string(set_down) + "\n");
+    GoalRun r = run_recording_goals(set_down > 0 ? "set_down" : "set_down_0", text);
+    ASSERT_EQ(r.result.cause, StopCause::kFinished) << r.result.message;
+    ASSERT_EQ(r.modes.size(), 200u);
+    ASSERT_EQ(r.goals.size(), 200u);
+    int switches = 0, set_down_cycles = 0, differ_from_mode = 0;
+    int last_switch = -1000;
+    for (int k = 0; k < 200; ++k) {
+      const Grounded& mode = r.modes[k];
+      if (k > 0 && mode != r.modes[k - 1]) {
+        ++switches;
+        ASSERT_GT(k - last_switch, 3) << "switches closer than the set-down: this check takes one at a time";
+        last_switch = k;
+      }
+      // Within 0.15 s = 3 cycles of a switch: the union of the mode before the switch and the new one.
+      const bool within = set_down > 0 && last_switch >= 0 && k - last_switch < 3;
+      const Grounded down = within ? (r.modes[last_switch - 1] | mode) : mode;
+      set_down_cycles += within;
+      differ_from_mode += r.goals[k] != pattern_goals(map, n, mode, a);
+      EXPECT_EQ(r.goals[k], pattern_goals(map, n, down, a))
+          << "set_down " << set_down << ", step " << k << " (last switch at step " << last_switch << ")";
+    }
+    std::printf("set_down = %.2f s: %d switches, %d cycles of set-down, %d cycles whose goals are not their mode's\n",
+                set_down, switches, set_down_cycles, differ_from_mode);
+    EXPECT_GE(switches, 2);
+    if (set_down > 0) {
+      EXPECT_EQ(set_down_cycles, 3 * switches);
+      EXPECT_GT(differ_from_mode, 0);  // some switch lifts a wheel that the mode before grounded
+    } else {
+      EXPECT_EQ(differ_from_mode, 0);
+    }
+  }
+}
+
 TEST(FirmwareLoop, HomingMovesTheJointsToTheStartShapeFirst) {
   // The servos start straight (every yaw joint at 0, the pitch joint of wheel 1 bent); the experiment must start at
   // [initial] phi with the first mode's pitch pattern, reached at no more than homing_speed.

@@ -22,6 +22,9 @@
 ///      default, the selection runs in a thread of its own and this step only applies its results: the cycle never
 ///      waits for one in real time; control/loop.hpp); the pitch goals that lift the mode's wheels at the measured
 ///      yaw angles ([bus] lift_shape: "solved", planar/lift_shape.hpp; or "pattern", firmware/lift_pattern.hpp);
+///      at a mode switch, for [modes] set_down seconds of the steps' times k dt, the wheels grounded in the old or
+///      the new mode stay down and only the wheels that both lift are lifted; the new mode's own lift follows
+///      (control/set_down.hpp; 0, the default: at once);
 ///   5. one Sync Write of the yaw goal velocities and the pitch goal positions (JointBus range-checks both);
 ///   6. one row of log.csv (the columns of `snakecpp simulate`): with [bus] log_thread (default) a copy into a
 ///      preallocated ring that a writer thread formats and flushes (firmware/log_ring.hpp); else formatted and
@@ -56,6 +59,7 @@
 #include <unistd.h>
 
 #include "snakecpp/io/config/config.hpp"
+#include "snakecpp/control/set_down.hpp"
 #include "snakecpp/control/setup.hpp"
 #include "snakecpp/firmware/bus_config.hpp"
 #include "snakecpp/firmware/fault_log.hpp"
@@ -195,6 +199,7 @@ class FirmwareLoop {
           zero_u(VectorN<double>::Zero(cfg.robot.n)),
           lift_model(cfg.robot.n, cfg.robot.link_length),
           lift(std::make_unique<LiftShape>()),
+          set_down(cfg.modes.set_down),
           row(loop.record()) {
       res.steps_planned = cfg.steps();
       res.dt = cfg.control.dt;
@@ -228,6 +233,7 @@ class FirmwareLoop {
     VectorN<double> zero_u;                  ///< every yaw velocity 0 (the recovery's hold)
     PlanarModeld lift_model;                 ///< the geometry the lift shape is designed on
     std::unique_ptr<LiftShape> lift;         ///< its workspace (tens of kB: on the heap, sized at start)
+    SetDown set_down;                        ///< the wheels commanded down ([modes] set_down at a switch)
     StepRecord row;                          ///< the row being logged (a fixed-capacity copy)
     bool safe_stop_due = false;              ///< start-up may have written to the servos
     // From begin_experiment() on:
@@ -351,7 +357,9 @@ class FirmwareLoop {
       set_cause(r, StopCause::kBadCommand, r.msg);
       return false;
     }
-    pitch_goals(r.lift_model, *r.lift, rec.grounded, phi, r.pitch_goal);
+    // The wheels down: the mode's, or at a switch for [modes] set_down both modes' (on the steps' times k dt, so
+    // that a set-down lasts a whole number of cycles whatever the clock's jitter).
+    pitch_goals(r.lift_model, *r.lift, r.set_down.command(rec.t, rec.grounded), phi, r.pitch_goal);
     const double t_ctl = monotonic_now();
     // 5. write
     const dynamixel::BusStatus st = joints_.write(rec.u, r.pitch_goal);
@@ -768,6 +776,7 @@ class FirmwareLoop {
     }
     VectorN<double> pitch_target = VectorN<double>::Zero(cfg_.robot.n - 1);
     pitch_goals(r.lift_model, *r.lift, *first, init.phi, pitch_target);
+    r.set_down.reset(*first);  // the wheels stand as the first mode: its first step is no switch
     HomingMove move(init.phi, pitch_target, bus_cfg_, r.res.dt);
     r.res.homing.done = false;
     const bool done = settle(move, "homing", stop, r.faults, r.res);
