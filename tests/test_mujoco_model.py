@@ -19,6 +19,7 @@ try:  # snakecpp.mujoco sets MUJOCO_GL before it imports mujoco, so it must come
         build_mjcf,
         pitch_targets,
     )
+    from snakecpp.mujoco.cage import body_loop, inside
 except ModuleNotFoundError as err:  # only a missing mujoco skips; a broken snakecpp.mujoco fails
     if err.name != "mujoco":
         raise
@@ -347,6 +348,10 @@ EXAMPLES = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "
         ("[object]\nradius = -0.05\n", r"\[object\] radius = -0.05 is out of range"),
         ("[object]\nradius = 0.5\n", r"\[object\] radius = 0.5 does not fit inside the initial body: need <= "),
         ("[object]\nx = 0.1\n", r"\[object\] x and y go together"),
+        ("[object]\nplace = \"body\"\ngap = 0.2\n", r"\[object\] gap = 0.2 is out of range: need 0 <= gap <= 0.05"),
+        ("[object]\nplace = \"body\"\ngap = -0.001\n", r"\[object\] gap = -0.001 is out of range: need 0 <= gap"),
+        ("[object]\nplace = \"wall\"\n", r'\[object\] place = "wall" is not allowed: need one of "world", "body"'),
+        ("[object]\ngap = 0.01\n", r'\[object\] gap applies to place = "body" only \(place = "world"\)'),
         ("[engine]\nlift_hold = 2.0\n", r"\[engine\] lift_hold = 2 is out of range: need 0 <= lift_hold <= 1"),
         ("[engine]\nsupport_margin = 0.01\n", r"\[engine\] support_margin is no longer read here: use \[modes\] "
                                               r"min_support_margin"),
@@ -369,6 +374,57 @@ def test_the_object_starts_inside_the_body():
     p = default_object_position(planar, HEAD0, PHI_CAGING, 0.05, 0.02)
     assert inside(body_loop(planar, HEAD0, PHI_CAGING), p)
     np.testing.assert_allclose(p, [0.267, 0.304], atol=0.01)
+
+
+def _scene_clearance(robot) -> float:
+    """Smallest distance between the object's geom and any link or tyre geom, from MuJoCo's own collision geometry."""
+    m, d = robot.model, robot.data
+    obj = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "object")
+    names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in range(m.ngeom)]
+    parts = [g for g, nm in enumerate(names) if nm and (nm.startswith("link_") or nm.startswith("tyre_vis_"))]
+    assert len(parts) == 2 * robot.n + 2 * robot.n
+    return min(mujoco.mj_geomDistance(m, d, obj, g, 0.5, None) for g in parts)
+
+
+def _engine(tmp_path, config, overrides):
+    from snakecpp.experiment import load_config, make_loop
+    from snakecpp.mujoco import MujocoPlanarEngine
+
+    cfg = load_config(config, overrides)
+    return MujocoPlanarEngine(cfg, make_loop(cfg), tmp_path)
+
+
+def test_place_body_sets_the_object_down_at_its_gap_whatever_the_initial_angles(tmp_path):
+    # [object] place = "body": over draws of the campaigns' initial-angle noise (0.02 rad a joint) the object of
+    # caging.toml starts at the configured gap from the nearest tyre or link, measured in the MuJoCo scene at t = 0
+    # (after the settle), while at its world coordinates the gap follows the noise.
+    caging = os.path.join(EXAMPLES, "caging.toml")
+    nominal = np.asarray(snakecpp.load_config(caging).initial_phi)
+    configs = {}
+    for place, extra in (("world", ""), ("body", 'place = "body"\ngap = 0.004\n')):
+        configs[place] = tmp_path / f"{place}.toml"  # caging.toml with its [object] replaced by this one
+        configs[place].write_text(f'include = ["{caging}"]\nreplace = ["object"]\n\n[object]\nradius = 0.05\n'
+                                  f"mass = 0.2\nx = 0.41\ny = 0.333\n{extra}")
+    world, body = [], []
+    for seed in range(6):
+        phi = {"initial.phi": (nominal + np.random.default_rng(seed).normal(0.0, 0.02, nominal.size)).tolist()}
+        world.append(_scene_clearance(_engine(tmp_path, configs["world"], phi).robot))
+        e = _engine(tmp_path, configs["body"], phi)
+        body.append(_scene_clearance(e.robot))
+        assert inside(body_loop(e.planar, e.robot.true_head(), e.robot.true_yaw_angles()), e.robot.object_pose()[:2])
+    np.testing.assert_allclose(body, 0.004, atol=3e-4)
+    # At x, y the gap follows the noise (these draws: -0.1 to 6.3 mm after the settle, which pushes an object that
+    # overlaps a tyre out of it): the spread is ten times the tolerance above.
+    assert np.ptp(world) > 0.003
+
+
+def test_place_body_for_another_shape_and_the_default_spot(tmp_path):
+    # Without x, y the object starts from the default spot (the middle of the initial body) and is set down against
+    # the nearest part of it: on Section V's body (tracking.toml) and with no gap, touching.
+    config = os.path.join(EXAMPLES, "tracking.toml")
+    for gap in (0.0, 0.02):
+        e = _engine(tmp_path, config, {"object.radius": 0.03, "object.place": "body", "object.gap": gap})
+        assert _scene_clearance(e.robot) == pytest.approx(gap, abs=3e-4)
 
 
 def test_lift_hold_and_support_condition_columns(tmp_path):

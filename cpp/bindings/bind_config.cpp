@@ -184,6 +184,8 @@ void bind_config(py::module_& m) {
       .def_readonly("friction", &Object::friction, doc("object", "friction").c_str())
       .def_readonly("x", &Object::x, doc("object", "x").c_str())
       .def_readonly("y", &Object::y, doc("object", "y").c_str())
+      .def_readonly("place", &Object::place, doc("object", "place").c_str())
+      .def_readonly("gap", &Object::gap, doc("object", "gap").c_str())
       .def_readonly("handle_radius", &Object::handle_radius, doc("object", "handle_radius").c_str())
       .def_readonly("wheel_radius", &Object::wheel_radius, doc("object", "wheel_radius").c_str())
       .def_readonly("length", &Object::length, doc("object", "length").c_str())

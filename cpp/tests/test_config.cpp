@@ -58,6 +58,22 @@ TEST(Config, ErrorsNameTheKeyAndTheRange) {
   EXPECT_NE(error_of("[control\n").find("<string>:1"), std::string::npos);
 }
 
+// [object] place: "world" (x, y as given) unless a config asks for "body"; gap only with "body", within its range.
+TEST(Config, ObjectPlaceAndGap) {
+  const Config world = parse("[object]\nx = 0.41\ny = 0.333\n");
+  EXPECT_EQ(world.object.place, "world");
+  const Config body = parse("[object]\nplace = \"body\"\ngap = 0.005\n");
+  EXPECT_EQ(body.object.place, "body");
+  EXPECT_DOUBLE_EQ(body.object.gap, 0.005);
+  EXPECT_EQ(error_of("[object]\nplace = \"body\"\ngap = 0.1\n"),
+            "config: [object] gap = 0.1 is out of range: need 0 <= gap <= 0.05");
+  EXPECT_NE(error_of("[object]\nplace = \"wall\"\n").find("[object] place = \"wall\" is not allowed: need one of "
+                                                          "\"world\", \"body\""),
+            std::string::npos);
+  EXPECT_NE(error_of("[object]\ngap = 0.01\n").find("[object] gap applies to place = \"body\" only"),
+            std::string::npos);
+}
+
 TEST(Config, ScalarKpAndWaypoints) {
   const Config c = parse(
       "[control]\nKp = 3\n[target]\ntype = \"waypoints\"\ntimes = [10.0, 20.0]\n"

@@ -469,6 +469,11 @@ class ObjectSection:
         [object] friction: MuJoCo: cylinder-floor and cylinder-robot friction (3D: pipe-fork)
         """
     @property
+    def gap(self) -> float:
+        """
+        [object] gap: MuJoCo, place = "body": clearance between the cylinder and the nearest tyre or link at t = 0 [m]
+        """
+    @property
     def handle_radius(self) -> float:
         """
         [object] handle_radius: MuJoCo 3D: radius of the handle pipe [m]
@@ -487,6 +492,11 @@ class ObjectSection:
     def mass(self) -> float:
         """
         [object] mass: MuJoCo: the cylinder's mass [kg] (3D: the cart's)
+        """
+    @property
+    def place(self) -> str:
+        """
+        [object] place: MuJoCo: where the cylinder starts: at x, y ("world"), or moved from there (from the default inside the body without x, y) straight to `gap` from the nearest tyre or link of the body as it stands at t = 0 ("body")
         """
     @property
     def present(self) -> bool:

@@ -42,6 +42,8 @@ _FLOOR = (1, 1)
 _TYRE_SPHERE = (1, 0)
 _LINK = (2, 0)
 _OBJECT = (1, 2)
+#: A link's box spans this fraction of l on either side of its middle (0.92 l long: the joints stay visible).
+LINK_BOX_HALF_LENGTH = 0.46
 
 
 @dataclass
@@ -150,7 +152,7 @@ def _link_geoms(p: RobotParams, k: int, forward: bool) -> str:
     if k == 0:
         rgba = "0.75 0.2 0.15 1"
     return (
-        f'<geom name="link_{k}" type="box" pos="{_v(cx, 0, 0)}" size="{_v(0.46 * l, p.link_half_width, p.link_half_height)}" '
+        f'<geom name="link_{k}" type="box" pos="{_v(cx, 0, 0)}" size="{_v(LINK_BOX_HALF_LENGTH * l, p.link_half_width, p.link_half_height)}" '
         f'mass="{_f(p.link_mass)}" contype="{_LINK[0]}" conaffinity="{_LINK[1]}" friction="0.3" rgba="{rgba}"/>'
     )
 

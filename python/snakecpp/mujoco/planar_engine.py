@@ -19,6 +19,7 @@ extra columns:
                                  physics, at the same instant as x_true (the controller's x_k is the forward
                                  kinematics of the encoder readings)
     x_obj, y_obj, caged          with an [object]: its centre and whether it is inside the body's loop (1/0)
+                                 ([object] place: at x, y, or set down against the body as it stands at t = 0)
     held                         with [engine] lift_hold: 1 where u was held at 0 for part of the step
 
 Every key it reads is in the C++ schema (docs/configuration.md): [engine], [object], [mocap], [robot].
@@ -31,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _core
-from .cage import body_loop, default_object_position, inside
+from .cage import body_clearance, body_footprint, body_loop, default_object_position, inside, object_against_body
 from .config import robot_params, sensing_options
 from .engine import MujocoRobot
 from .model import ObjectParams
@@ -61,6 +62,9 @@ class MujocoPlanarEngine(_core.Engine):
             xy = (o.x, o.y)
             if not np.all(np.isfinite(xy)):
                 xy = default_object_position(self.planar, head0, phi0, o.radius, self.params.link_half_width + 0.005)
+            if o.place == "body":  # set down against the body as it stands (the robot's own geometry)
+                xy = object_against_body(body_footprint(self.true_model, self.params, head0, phi0, o.height), xy,
+                                         o.radius, o.gap)
             self.obj = ObjectParams(radius=o.radius, mass=o.mass, height=o.height, friction=o.friction,
                                     x=float(xy[0]), y=float(xy[1]))
         self.robot = MujocoRobot(self.params, obj=self.obj, **sensing_options(cfg))
@@ -81,6 +85,10 @@ class MujocoPlanarEngine(_core.Engine):
         self.hold_left, self.held_steps, self.prev_grounded = 0.0, 0, None
         self.slip_all, self.lift_all, self.caged_steps = [], [], 0
         self.obj_start = self.robot.object_pose() if self.obj is not None else None
+        #: clearance between the object and the nearest tyre or link at t = 0 (after the settle) [m]
+        self.obj_start_clearance = (body_clearance(body_footprint(self.true_model, self.params, self.robot.true_head(),
+                                                                  self.robot.true_yaw_angles(), o.height),
+                                                   self.obj_start[:2], o.radius) if self.obj is not None else None)
         self._extras: list[float] = []
 
     def _fixed_view(self, head0, phi0) -> dict:
@@ -183,6 +191,7 @@ class MujocoPlanarEngine(_core.Engine):
             end = robot.object_pose()
             moved = float(np.hypot(*(end - self.obj_start)[:2]))
             report["object"] = {"start": self.obj_start.tolist(), "end": end.tolist(), "moved": moved,
+                                "place": self.cfg.object.place, "start_clearance": self.obj_start_clearance,
                                 "caged_fraction": self.caged_steps / steps,
                                 "caged_at_end": bool(inside(body_loop(self.planar, robot.true_head(),
                                                                       robot.true_yaw_angles()), end[:2]))}

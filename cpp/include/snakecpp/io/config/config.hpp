@@ -141,6 +141,10 @@ struct Object {
   double friction = 0.3;              ///< cylinder-floor and cylinder-robot friction (3D: pipe-fork, default 0.5)
   double x = std::numeric_limits<double>::quiet_NaN();  ///< cylinder centre [m]; NaN: inside the initial body
   double y = std::numeric_limits<double>::quiet_NaN();  ///< cylinder centre [m]
+  /// where the cylinder starts: "world" at x, y; "body" moved from there (or from the default inside the body)
+  /// straight to `gap` from the nearest tyre or link of the body as it stands at t = 0 (the operator's placement)
+  std::string place = "world";
+  double gap = 0.002;                 ///< place = "body": clearance to the nearest tyre or link at t = 0 [m]
   double handle_radius = 0.01;        ///< cart: radius of the handle pipe [m]
   double wheel_radius = 0.03;         ///< cart: wheel and caster radius [m]
   double length = 0.45;               ///< cart: platform length along the travel [m]
@@ -561,8 +565,20 @@ inline void read_object(const toml::table& doc, Config& c, Schema* schema, bool 
                           "MuJoCo: cylinder-floor and cylinder-robot friction (3D: pipe-fork)");
     o.x = r.number("x", o.x, Range::any(), "MuJoCo: the cylinder's centre [m]", "inside the initial body");
     o.y = r.number("y", o.y, Range::any(), "MuJoCo: the cylinder's centre [m]", "inside the initial body");
+    // A robot's operator sets the object down against the body as it stands, not at coordinates: "body" keeps the
+    // start gap whatever [initial] phi (and a campaign's initial_phi_noise) does to the body's shape.
+    o.place = r.string("place", o.place, {"world", "body"},
+                       "MuJoCo: where the cylinder starts: at x, y (\"world\"), or moved from there (from the default "
+                       "inside the body without x, y) straight to `gap` from the nearest tyre or link of the body as "
+                       "it stands at t = 0 (\"body\")");
+    o.gap = r.number("gap", o.gap, Range::closed(0, 0.05),
+                     "MuJoCo, place = \"body\": clearance between the cylinder and the nearest tyre or link at "
+                     "t = 0 [m]");
+    const bool has_gap = r.has("gap");
     r.finish();
     if (std::isnan(o.x) != std::isnan(o.y)) r.fail("[object] x and y go together: give both or neither");
+    if (has_gap && o.place != "body")
+      r.fail("[object] gap applies to place = \"body\" only (place = \"" + o.place + "\")");
     return;
   }
   TableReader r(doc, "object", schema, "spatial");
