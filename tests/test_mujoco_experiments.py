@@ -102,8 +102,9 @@ def test_section_vi_a_caging_transport_on_mujoco(tmp_path):
     assert {"x_obj", "y_obj", "caged"} <= set(lm.columns)
     report = __import__("json").loads((tmp_path / "mujoco" / "mujoco.json").read_text())
     # Since 25 Dec caging.toml is the robust default with the object at the pushing wall (docs/robustness.md,
-    # "Caging on physics": over 30 perturbed seeds caged in all, within 30 mm in all, carried 0.343-0.411 m); the
-    # bounds below hold for both. With the paper's settings and the object in the middle of the U, it was
+    # "Caging on physics": over 30 perturbed seeds caged in all, within 30 mm in all, carried 0.343-0.411 m with the
+    # object at its x, y; set down against the body as it stands, caged in all, within 30 mm in 29, carried
+    # 0.382-0.418 m); the bounds below hold for both. With the paper's settings and the object in the middle of the U, it was
     # measured in 16 runs that differ by 1e-12 rad in one initial joint angle or by the controller's rounding
     # (docs/mujoco.md, "Sensitivity"): caged in every step of all 16; carried 0.22-0.31 m towards -x (the target
     # moves the body 0.4 m), sideways at most 27 mm where we looked. The input constraint is active in 18-46 % of the steps, and
