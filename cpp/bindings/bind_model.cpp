@@ -3,6 +3,7 @@
 #include "snakecpp/math/angles.hpp"
 #include "snakecpp/planar/model.hpp"
 #include "snakecpp/planar/modes.hpp"
+#include "snakecpp/planar/lift_clearance.hpp"
 #include "snakecpp/planar/lift_shape.hpp"
 #include "snakecpp/planar/support_margin.hpp"
 
@@ -167,6 +168,28 @@ void bind_model(py::module_& m) {
       py::arg("iterations") = 6,
       "Pitch angles (n-1,) that lift mode `grounded`'s wheels by lift_height [m] on a bent body, and the designed "
       "tyre heights (n, 2): weighted least squares over both tyres of every pair (planar/lift_shape.hpp).");
+  m.def(
+      "rest_clearance",
+      [](const PlanarModeld& model, ArrayLike phi, ArrayLike grounded, double lift_height, double limit,
+         double link_mass, double wheel_mass, double wheel_track) {
+        MassModel mm{link_mass, wheel_mass, wheel_track};
+        mm.validate();
+        const auto p = to_vector<VectorN<double>>(phi, "phi", model.n());
+        const Grounded g = to_grounded(grounded, model.n());
+        LiftShapeSettings s;
+        s.lift_height = lift_height;
+        s.track = wheel_track;
+        s.limit = limit;
+        LiftShape shape;
+        solve_lift_shape(model, p, g, s, shape);
+        return rest_clearance(model, p, g, mm, shape);
+      },
+      py::arg("model"), py::arg("phi"), py::arg("grounded"), py::arg("lift_height"), py::arg("limit") = 0.5,
+      py::arg("link_mass") = mass.link_mass, py::arg("wheel_mass") = mass.wheel_mass,
+      py::arg("wheel_track") = mass.wheel_track,
+      "Rest clearance [m] of mode `grounded` at yaw angles phi: the lowest lifted tyre above the floor when the body, "
+      "in the solved lift shape of lift_height [m] within +-limit [rad], rests under its weight; < 0: it rests on a "
+      "lifted tyre; -inf: the centre of mass is outside the grounded tyres (planar/lift_clearance.hpp).");
   m.def(
       "hull_margin",
       [](ArrayLike points, ArrayLike com) {

@@ -11,6 +11,7 @@ snakecpp_add_test(test_planar_model test_planar_model.cpp)
 target_link_libraries(test_planar_model PRIVATE Ceres::ceres)   # ceres::Jet instantiation
 snakecpp_add_test(test_modes test_modes.cpp)
 snakecpp_add_test(test_lift_shape test_lift_shape.cpp)
+snakecpp_add_test(test_lift_clearance test_lift_clearance.cpp)
 snakecpp_add_test(test_controller test_controller.cpp)
 target_link_libraries(test_controller PRIVATE snakecpp_config)
 # The selection on a stop (select_unstopped, ControlLoop's reselect_on_stop).

@@ -14,7 +14,7 @@ from . import _core
 SECTIONS = {
     "robot": "the mechanism (and its mass model, for the support margin and MuJoCo)",
     "control": "the controller of eq. (9)-(20), the mode selection of eqs. (17)-(19), the loop's timing",
-    "modes": "the candidates' conditions (ii') and (iii), and the support-margin condition",
+    "modes": "the candidates' conditions (ii') and (iii), the support-margin and the rest-clearance conditions",
     "initial": "the initial state",
     "target": "the target trajectory",
     "sim": "the kinematic engine's integrator",

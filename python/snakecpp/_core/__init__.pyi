@@ -11,7 +11,7 @@ from . import dynamixel
 from . import calib
 from . import firmware
 from . import natnet
-__all__: list[str] = ['Config', 'ConfigKey', 'ControlInput', 'ControlLoop', 'ControlSection', 'ControllerGains', 'Engine', 'EngineSection', 'KinematicEngine', 'KinematicSimulator', 'MAX_WHEELS', 'MocapSection', 'ObjectSection', 'PlanarModel', 'PredictiveModeSelector', 'RobotSection', 'SpatialSection', 'StepRecord', 'Target', 'TargetSection', 'TwoPointController', 'calib', 'candidate_modes', 'config_schema', 'dynamixel', 'firmware', 'hull_margin', 'lift_shape', 'load_config', 'log_columns', 'natnet', 'parse_config', 'run_experiment', 'spatial', 'support_margin', 'tyre_height_matrix', 'wrap_angles']
+__all__: list[str] = ['Config', 'ConfigKey', 'ControlInput', 'ControlLoop', 'ControlSection', 'ControllerGains', 'Engine', 'EngineSection', 'KinematicEngine', 'KinematicSimulator', 'MAX_WHEELS', 'MocapSection', 'ObjectSection', 'PlanarModel', 'PredictiveModeSelector', 'RobotSection', 'SpatialSection', 'StepRecord', 'Target', 'TargetSection', 'TwoPointController', 'calib', 'candidate_modes', 'config_schema', 'dynamixel', 'firmware', 'hull_margin', 'lift_shape', 'load_config', 'log_columns', 'natnet', 'parse_config', 'rest_clearance', 'run_experiment', 'spatial', 'support_margin', 'tyre_height_matrix', 'wrap_angles']
 class PlanarModel:
     """
     Planar kinematic model (Section III): n wheels, 2n links of length l.
@@ -1032,6 +1032,10 @@ def log_columns(loop: ControlLoop, engine: Engine) -> list[str]:
 def parse_config(text: str, source: str = '', overrides: typing.Any = None) -> Config:
     """
     Parses config TOML text.
+    """
+def rest_clearance(model: PlanarModel, phi: numpy.typing.ArrayLike, grounded: numpy.typing.ArrayLike, lift_height: typing.SupportsFloat | typing.SupportsIndex, limit: typing.SupportsFloat | typing.SupportsIndex = 0.5, link_mass: typing.SupportsFloat | typing.SupportsIndex = 0.1, wheel_mass: typing.SupportsFloat | typing.SupportsIndex = 0.01, wheel_track: typing.SupportsFloat | typing.SupportsIndex = 0.026) -> float:
+    """
+    Rest clearance [m] of mode `grounded` at yaw angles phi: the lowest lifted tyre above the floor when the body, in the solved lift shape of lift_height [m] within +-limit [rad], rests under its weight; < 0: it rests on a lifted tyre; -inf: the centre of mass is outside the grounded tyres (planar/lift_clearance.hpp).
     """
 def run_experiment(loop: ControlLoop, engine: Engine, log_path: str, steps: typing.SupportsInt | typing.SupportsIndex, progress: typing.Any = None, every: typing.SupportsInt | typing.SupportsIndex = 20) -> int:
     """

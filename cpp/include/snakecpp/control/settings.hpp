@@ -22,6 +22,7 @@
 #include "snakecpp/control/input.hpp"
 #include "snakecpp/math/angles.hpp"
 #include "snakecpp/math/types.hpp"
+#include "snakecpp/planar/lift_shape.hpp"
 #include "snakecpp/planar/support_margin.hpp"
 
 namespace snakecpp {
@@ -151,16 +152,27 @@ struct LoopSettings {
   SelectionTiming selection = SelectionTiming::in_cycle;  ///< where the selection runs, and when it applies
 };
 
-/// [modes] min_support_margin and its options with the [robot] mass model (control/mode_filter.hpp).
+/// [modes] min_support_margin and min_lift_clearance, their options, the [robot] mass model and the lift shape the
+/// modes are commanded with (control/mode_filter.hpp).
 struct SupportCondition {
   double min_margin = std::numeric_limits<double>::quiet_NaN();  ///< [m]; NaN: off
   bool predict = false;          ///< also along the predicted hold (t_sigma)
-  int predict_every = 10;        ///< predicted steps between two margin checks (and the last)
+  int predict_every = 10;        ///< predicted steps between two checks (and the last), of either condition
   double fallback_band = 0.005;  ///< [m] when none passes: the candidates within this of the best margin
   MassModel mass;                ///< [robot] link_mass, wheel_mass, wheel_track
+  /// Smallest rest clearance of the lifted tyres (planar/lift_clearance.hpp), as a fraction of lift.lift_height;
+  /// NaN: off.
+  double min_lift_clearance = std::numeric_limits<double>::quiet_NaN();
+  bool lift_predict = false;            ///< the rest clearance also along the predicted hold (t_sigma)
+  double lift_fallback_band = 0.1;      ///< fraction of the lift: when none passes, those within this of the best
+  LiftShapeSettings lift;               ///< the lift shape the modes are commanded with (its track: mass.wheel_track)
 
-  /// Whether the condition is on.
-  bool enabled() const { return std::isfinite(min_margin); }
+  /// Whether the support-margin condition is on.
+  bool margin_enabled() const { return std::isfinite(min_margin); }
+  /// Whether the rest-clearance condition is on.
+  bool lift_enabled() const { return std::isfinite(min_lift_clearance); }
+  /// Whether any condition is on.
+  bool enabled() const { return margin_enabled() || lift_enabled(); }
 };
 
 }  // namespace snakecpp

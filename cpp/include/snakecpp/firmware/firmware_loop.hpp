@@ -144,6 +144,22 @@ struct LoopResult {
   double wall_time = 0;                     ///< seconds of the whole run
 };
 
+/// The planar loop of `cfg` as snake-controller runs it: the mode filter's rest clearance ([modes]
+/// min_lift_clearance) designs each candidate's lift shape as the bus commands it, with [bus] lift_angle and
+/// pitch_limit. \throws config::ConfigError when the condition is set with [bus] lift_shape = "pattern": the
+/// clearance is that of the solved shape.
+inline LoopSpec<PlanarModeld> firmware_loop_spec(const config::Config& cfg, const BusConfig& bus) {
+  LoopSpec<PlanarModeld> spec = planar_loop_spec(cfg);
+  if (spec.support.lift_enabled() && bus.lift_shape == LiftShapeKind::kPattern)
+    config::TableReader::fail("[modes] min_lift_clearance needs [bus] lift_shape = \"solved\": it is the rest "
+                              "clearance of the solved lift shape");
+  if (spec.support.lift_enabled() && !(bus.lift_angle > 0))
+    config::TableReader::fail("[modes] min_lift_clearance needs [bus] lift_angle > 0: it is a fraction of the lift");
+  spec.support.lift.lift_height = 2 * cfg.robot.link_length * std::sin(bus.lift_angle);
+  spec.support.lift.limit = bus.pitch_limit;
+  return spec;
+}
+
 /// The loop.
 class FirmwareLoop {
  public:
@@ -179,7 +195,7 @@ class FirmwareLoop {
   /// the servos, so that the cycle itself never allocates.
   struct Run {
     Run(const config::Config& cfg, const BusConfig& bus, bool realtime, const std::string& out_dir, bool pose_latency)
-        : loop(planar_loop_spec(cfg)),
+        : loop(firmware_loop_spec(cfg, bus)),
           latency_column(pose_latency),
           // The columns of `snakecpp simulate` (its kinematic engine adds the centre of mass of the links).
           // [bus] log_thread: rows go through a preallocated ring to a writer thread (firmware/log_ring.hpp), so
@@ -763,7 +779,7 @@ class FirmwareLoop {
     const Grounded* first = r.loop.first_mode();
     std::unique_ptr<ControlLoop<PlanarModeld>> probe;
     if (!first) {
-      probe = std::make_unique<ControlLoop<PlanarModeld>>(planar_loop_spec(cfg_));
+      probe = std::make_unique<ControlLoop<PlanarModeld>>(firmware_loop_spec(cfg_, bus_cfg_));
       first = &probe->step(init.head, init.phi).grounded;
     }
     VectorN<double> pitch_target = VectorN<double>::Zero(cfg_.robot.n - 1);

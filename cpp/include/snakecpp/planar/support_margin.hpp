@@ -88,14 +88,14 @@ inline double hull_margin(Vector2<double>* pts, int count, const Vector2<double>
   return best;
 }
 
-/// The support margin [m] of mode `grounded` at yaw angles `phi` (see the file comment).
-inline double support_margin(const PlanarModeld& model, const VectorN<double>& phi, const Grounded& grounded,
-                             const MassModel& mass) {
+namespace detail {
+/// Walks the model at `phi` (head tip at the origin heading +x): `tyre(r, point)` for the 2n tyre floor points (row
+/// 2i the left tyre of pair i, 2i+1 the right) and returns the centre of mass of the mass model (see the file comment).
+template <class TyreFn>
+Vector2<double> walk_mass(const PlanarModeld& model, const VectorN<double>& phi, const MassModel& mass, TyreFn&& tyre) {
   const int n = model.n();
   const double l = model.link_length();
   using P = Vector2<double>;
-  std::array<P, 2 * kMaxWheels> pts, tyres;
-  int count = 0;
   P link_sum = P::Zero(), wheel_sum = P::Zero();
   const P tip = P::Zero();
   const Vector3<double> head(0, 0, 0);
@@ -108,15 +108,30 @@ inline double support_margin(const PlanarModeld& model, const VectorN<double>& p
     link_sum += joint - 0.5 * l * e;
     if (i + 1 < n) link_sum += wheel - 0.5 * l * e;
     wheel_sum += wheel;
-    tyres[2 * i] = wheel + mass.wheel_track * left;
-    tyres[2 * i + 1] = wheel - mass.wheel_track * left;
-    if (grounded.test(i)) {
-      pts[count++] = tyres[2 * i];
-      pts[count++] = tyres[2 * i + 1];
-    }
+    tyre(2 * i, P(wheel + mass.wheel_track * left));
+    tyre(2 * i + 1, P(wheel - mass.wheel_track * left));
   });
-  const P com = (mass.link_mass * link_sum + 2.0 * mass.wheel_mass * wheel_sum) /
-                (mass.link_mass * (2 * n) + 2.0 * mass.wheel_mass * n);
+  return (mass.link_mass * link_sum + 2.0 * mass.wheel_mass * wheel_sum) /
+         (mass.link_mass * (2 * n) + 2.0 * mass.wheel_mass * n);
+}
+}  // namespace detail
+
+/// The centre of mass [m] of the mass model at yaw angles `phi`, with the head tip at the origin heading +x.
+inline Vector2<double> centre_of_mass(const PlanarModeld& model, const VectorN<double>& phi, const MassModel& mass) {
+  return detail::walk_mass(model, phi, mass, [](int, const Vector2<double>&) {});
+}
+
+/// The support margin [m] of mode `grounded` at yaw angles `phi` (see the file comment).
+inline double support_margin(const PlanarModeld& model, const VectorN<double>& phi, const Grounded& grounded,
+                             const MassModel& mass) {
+  const int n = model.n();
+  using P = Vector2<double>;
+  std::array<P, 2 * kMaxWheels> pts, tyres;
+  int count = 0;
+  const P com = detail::walk_mass(model, phi, mass, [&](int r, const P& q) {
+    tyres[r] = q;
+    if (grounded.test(static_cast<std::size_t>(r / 2))) pts[count++] = q;
+  });
   const double m = hull_margin(pts.data(), count, com);
   if (!std::isnan(m)) return m;
   double nearest = std::numeric_limits<double>::infinity();

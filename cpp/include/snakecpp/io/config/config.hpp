@@ -66,12 +66,14 @@ struct Control : LoopSettings {
   bool selection_given = false;         ///< the config set `selection` (else each program's default applies)
 };
 
-/// [modes]: conditions (ii') and (iii), and the support-margin condition.
+/// [modes]: conditions (ii') and (iii), the support-margin condition and the rest-clearance condition.
 struct Modes {
   ModeRules rules;                     ///< planar n_g, n_l, n_c, head_link_in_run
   spatial::SpatialModeRules spatial;   ///< 3D n_g, n_l, n_c over the grounded middle, pin_ends
   double min_support_margin = SupportCondition{}.min_margin;  ///< [m]; NaN: off
   bool support_margin_predict = SupportCondition{}.predict;   ///< also along the predicted hold
+  double min_lift_clearance = SupportCondition{}.min_lift_clearance;  ///< fraction of the lift height; NaN: off
+  bool lift_clearance_predict = SupportCondition{}.lift_predict;      ///< also along the predicted hold
 };
 
 /// [initial]: the initial state.
@@ -191,6 +193,13 @@ struct Config {
     s.min_margin = modes.min_support_margin;
     s.predict = modes.support_margin_predict;
     s.mass = robot.mass;
+    s.min_lift_clearance = modes.min_lift_clearance;
+    s.lift_predict = modes.lift_clearance_predict;
+    // The lift shape the modes are commanded with: the MuJoCo bench's ([engine] lift_angle, pitch_hinge_limit);
+    // snake-controller puts its [bus] lift_angle and pitch_limit here (firmware/firmware_loop.hpp).
+    s.lift.lift_height = 2 * robot.link_length * std::sin(engine.lift_angle);
+    s.lift.track = robot.mass.wheel_track;
+    s.lift.limit = engine.pitch_hinge_limit;
     return s;
   }
 };
@@ -368,6 +377,11 @@ inline void read_modes(const toml::table& doc, Config& c, Schema* schema, bool s
                                   "grounded tyres (planar) [m]", "off");
   m.support_margin_predict = r.boolean("support_margin_predict", m.support_margin_predict,
                                        "the support margin must also hold along the predicted hold (t_sigma)");
+  m.min_lift_clearance = r.number("min_lift_clearance", m.min_lift_clearance, Range::closed(0, 1),
+                                  "leave out candidates whose lifted tyres, with the body at rest in the mode's lift "
+                                  "shape, stay lower than this fraction of the lift height (planar)", "off");
+  m.lift_clearance_predict = r.boolean("lift_clearance_predict", m.lift_clearance_predict,
+                                       "the lift clearance must also hold along the predicted hold (t_sigma)");
   r.finish();
   if (spatial && m.rules.head_link_in_run) r.fail("[modes] head_link_in_run applies to the planar model only");
   if (!spatial && r.has("pin_ends")) r.fail("[modes] pin_ends applies to the 3D model only (a [spatial] config)");
@@ -375,6 +389,10 @@ inline void read_modes(const toml::table& doc, Config& c, Schema* schema, bool s
     r.fail("[modes] min_support_margin is planar only: the 3D model has no support condition yet");
   if (m.support_margin_predict && !std::isfinite(m.min_support_margin))
     r.fail("[modes] support_margin_predict needs min_support_margin");
+  if (spatial && std::isfinite(m.min_lift_clearance))
+    r.fail("[modes] min_lift_clearance is planar only: the 3D model has no lift shape of its modes");
+  if (m.lift_clearance_predict && !std::isfinite(m.min_lift_clearance))
+    r.fail("[modes] lift_clearance_predict needs min_lift_clearance");
 }
 
 inline void read_initial(const toml::table& doc, Config& c, Schema* schema, bool spatial) {
