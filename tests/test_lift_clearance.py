@@ -25,19 +25,21 @@ def clearances(phi, modes):
 
 
 def test_loop_selects_only_modes_whose_lift_clears_the_floor_at_rest():
-    # tracking.toml's settings, the first selection on the seed-14 shape, with the clearance condition alone.
-    over = {"initial.phi": PHI_SEED14.tolist(), "modes.min_lift_clearance": 0.5}
-    loop = sc.ControlLoop(sc.load_config(EXAMPLES / "tracking.toml", over))
+    # The paper's selection (largest V_m now) on the seed-14 shape, with the clearance condition alone.
+    over = {"initial.phi": PHI_SEED14.tolist()}
+    loop = sc.ControlLoop(sc.load_config(EXAMPLES / "tracking_paper.toml", {**over, "modes.min_lift_clearance": 0.5}))
     head, phi = loop.initial_state()
     r = loop.step(head, phi)
     q = clearances(phi, loop.modes)
-    m = np.array([sc.support_margin(loop.model, phi, g) for g in loop.modes])
-    passing = (q >= 0.5 * LIFT) & (m >= 0.01)
-    assert r.selected and r.candidates_ok == passing.sum() < len(loop.modes)
+    assert r.selected and r.candidates_ok == (q >= 0.5 * LIFT).sum() < len(loop.modes)
     assert _core.rest_clearance(loop.model, phi, r.grounded, LIFT) >= 0.5 * LIFT
-    # Off, the same selection ranges over the modes that the condition leaves out too.
-    loop_off = sc.ControlLoop(sc.load_config(EXAMPLES / "tracking.toml", {"initial.phi": PHI_SEED14.tolist()}))
-    assert loop_off.step(head, phi).candidates_ok == (m >= 0.01).sum()
+    # It is the paper's selection among the candidates that pass.
+    c = sc.TwoPointController(loop.model, 8)
+    vm = np.array([c.mode_cost(head, phi, g) if ok else -np.inf for g, ok in zip(loop.modes, q >= 0.5 * LIFT)])
+    assert r.mode == int(np.argmax(vm))
+    # Off (the paper's config): every candidate competes.
+    loop_off = sc.ControlLoop(sc.load_config(EXAMPLES / "tracking_paper.toml", over))
+    assert loop_off.step(head, phi).candidates_ok == len(loop.modes)
 
 
 def test_lift_clearance_keys_are_checked():

@@ -40,7 +40,7 @@ def test_default_meets_the_criteria_further_from_the_limit(tmp_path):
     """examples/tracking.toml (predictive selection): the three criteria, and the joints further from pi/2."""
     s = simulate(EXAMPLES / "tracking.toml", tmp_path / "default", progress=False).summary
     p = simulate(EXAMPLES / "tracking_paper.toml", tmp_path / "paper", progress=False).summary
-    assert_meets_the_three_criteria(s)  # measured 0.053 mm, 0.00018 rad, 0.95 rad, no stop (K_p = 1.5)
+    assert_meets_the_three_criteria(s)  # measured 0.053 mm, 0.00014 rad, 0.95 rad, no stop (K_p = 1.5)
     assert s["max_abs_phi"] < p["max_abs_phi"] - 0.1  # 0.95 against 1.11 rad
     assert s["steps_stopped"] == 0
     assert s["steps_self_crossing"] == p["steps_self_crossing"] == 0  # the body never passes through itself

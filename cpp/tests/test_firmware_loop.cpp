@@ -681,3 +681,24 @@ TEST(FirmwareLoop, RebootOnErrorGivesUpOnAServoThatDoesNotComeBack) {
   EXPECT_EQ(fault_rows(r.dir, "recovered"), 0);
   expect_safe(r);
 }
+
+// [modes] min_lift_clearance in snake-controller: the rest clearance is that of the shape the bus commands, so the
+// mode filter designs it with [bus] lift_angle and pitch_limit; the fixed pattern has no solved shape to rest.
+TEST(FirmwareLoop, RestClearanceDesignsTheShapeTheBusCommands) {
+  const config::Config cfg = config::parse(
+      paper_config(1.0, "[modes]\nmin_lift_clearance = 0.5\n[bus]\nlift_angle = 0.06\npitch_limit = 0.4\n"));
+  const LoopSpec<PlanarModeld> spec = firmware_loop_spec(cfg, cfg.bus);
+  EXPECT_NEAR(spec.support.lift.lift_height, 2 * 0.0685 * std::sin(0.06), 1e-15);
+  EXPECT_DOUBLE_EQ(spec.support.lift.limit, 0.4);
+  EXPECT_DOUBLE_EQ(spec.support.min_lift_clearance, 0.5);
+  const config::Config pattern =
+      config::parse(paper_config(1.0, "[modes]\nmin_lift_clearance = 0.5\n[bus]\nlift_shape = \"pattern\"\n"));
+  try {
+    firmware_loop_spec(pattern, pattern.bus);
+    ADD_FAILURE() << "the pattern was accepted";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs [bus] lift_shape = \"solved\""), std::string::npos) << e.what();
+  }
+  const config::Config off = config::parse(paper_config(1.0, "[bus]\nlift_shape = \"pattern\"\n"));
+  EXPECT_FALSE(firmware_loop_spec(off, off.bus).support.lift_enabled());
+}
