@@ -216,7 +216,8 @@ TYPED_TEST(ControlLoopTest, ReselectOnStopRunsAnUnstoppedModeInTheSameStep) {
   for (const char* timing : {"in_cycle", "thread"}) {
     for (const bool reselect : {false, true}) {
       SCOPED_TRACE(std::string("selection = ") + timing + ", reselect_on_stop = " + (reselect ? "true" : "false"));
-      const auto cfg = Setting<TypeParam>::config("[control]\nu_lim = " + std::to_string(u_lim) +
+      // The paper's rule (handcart.toml scales eq. 20 since 25 Dec; tracking_paper.toml stops).
+      const auto cfg = Setting<TypeParam>::config("[control]\nconstraint = \"stop\"\nu_lim = " + std::to_string(u_lim) +
                                                   "\nreselect_on_stop = " + (reselect ? "true" : "false") +
                                                   "\nselection = \"" + timing + "\"\n");
       typename TestFixture::Loop loop(Setting<TypeParam>::spec(cfg));
@@ -241,7 +242,7 @@ TYPED_TEST(ControlLoopTest, ReselectOnStopRunsAnUnstoppedModeInTheSameStep) {
 // and every record is the same as under "stop", bit for bit.
 TYPED_TEST(ControlLoopTest, ScaleWithoutABindingLimitIsThePapersLoop) {
   using Traits = typename TestFixture::Traits;
-  const auto cfg_stop = Setting<TypeParam>::config("[control]\nu_lim = 0.0\n");
+  const auto cfg_stop = Setting<TypeParam>::config("[control]\nu_lim = 0.0\nconstraint = \"stop\"\n");
   const auto cfg_scale = Setting<TypeParam>::config("[control]\nu_lim = 0.0\nconstraint = \"scale\"\n");
   typename TestFixture::Loop a(Setting<TypeParam>::spec(cfg_stop)), b(Setting<TypeParam>::spec(cfg_scale));
   ASSERT_FALSE(a.scales_reference());
