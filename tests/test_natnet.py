@@ -345,7 +345,9 @@ def _netns_available() -> bool:
     return r.returncode == 0
 
 
-NETNS_SETUP = "ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo && "
+# A statement of its own: an "a && b && server &" list would background the whole list in a subshell, and a kill of
+# that job would leave the server running after the test (it did, in every run, until 25 Dec).
+NETNS_SETUP = "ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo || exit 97; "
 
 
 @pytest.mark.skipif(not _netns_available(), reason="needs unshare -n (a network namespace) and ip")
@@ -370,7 +372,7 @@ def test_multicast_stream_reaches_the_peer_and_snake_controller_in_a_network_nam
         f"> {tmp_path / 'serve.out'} 2> {tmp_path / 'serve.err'} & "
         f"sleep 0.5 && {sys.executable} {peer} 1510 > {tmp_path / 'peer.json'} && "
         f"{installed_program('snake-controller')} --config {cfg} --emulate --quiet --out {tmp_path / 'mc'}; "
-        "rc=$?; kill %1; exit $rc")
+        "rc=$?; kill %1; wait %1; exit $rc")
     r = subprocess.run(["unshare", "-n", "bash", "-c", script], capture_output=True, text=True, timeout=120,
                        env={**os.environ, "PYTHONPATH": os.environ.get("PYTHONPATH", "")})
     assert "mode=multicast" in (tmp_path / "serve.out").read_text()
