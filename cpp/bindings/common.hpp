@@ -37,6 +37,7 @@ inline constexpr double kMaxArgumentMagnitude = 1e6;
 inline void check_entry(double v, const std::string& name, py::ssize_t i) {
   if (!std::isfinite(v)) throw std::invalid_argument(name + "[" + std::to_string(i) + "] is not finite");
   if (std::abs(v) > kMaxArgumentMagnitude) {
+    static_assert(kMaxArgumentMagnitude == 1e6, "the message below spells the bound as 1e6");
     char text[96];
     std::snprintf(text, sizeof text, "[%zd] = %.6g is outside the allowed range [-1e6, 1e6]", static_cast<ssize_t>(i), v);
     throw std::invalid_argument(name + text);

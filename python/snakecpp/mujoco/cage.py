@@ -56,7 +56,6 @@ def default_object_position(planar, head, phi, radius: float, clearance: float) 
     return best
 
 
-
 def body_footprint(true_model, params, head, phi, object_height: float) -> np.ndarray:
     """The parts of the MuJoCo body that an upright cylinder of ``object_height`` can touch, seen from above.
 

@@ -112,6 +112,7 @@ class ReplyWaiter {
       if (Reply::kCounted == Counted::kPerAttempt) ++stats_.transactions;
       BusStatus st = reply.start();
       st.instruction = tx[kPrefixBytes];
+      st.attempts = attempt + 1;
       try {
         if (send(tx)) {
           await(reply, reply.window().timeout_s(port_, options_.return_delay_s), st);
@@ -128,11 +129,9 @@ class ReplyWaiter {
         st.fault = Fault::kPort;
         st.os_error = e.code().value();
         st.error = 0;
-        st.attempts = attempt + 1;
         ++stats_.port_errors;
         return st;
       }
-      st.attempts = attempt + 1;
       if (!st.transient() || attempt >= options_.retries) return st;
       ++stats_.retries;
       reply.retry(tx);

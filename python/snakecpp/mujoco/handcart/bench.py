@@ -51,9 +51,10 @@ class HandcartBench(PhysicsRobot):
     def __init__(self, model, pitch: Sequence[float], grip: np.ndarray, params: RobotParams,
                  cart: Optional[CartParams] = None, seed: int = 0, mocap_rate: float = 120.0,
                  mocap_noise: float = 0.001, mocap_angle_noise: float = 0.002, quantize_encoders: bool = True,
-                 mocap_latency: float = 0.0, travel: Sequence[float] = (1.0, 0.0, 0.0)) -> None:
+                 mocap_latency: float = 0.0, travel: Sequence[float] = (1.0, 0.0, 0.0), set_down: float = 0.0) -> None:
         """A bench of the 3D `model` (spatial.SpatialModel) whose raised joints start at `pitch` and whose forks meet
-        the handle at the grip pose `grip` (w_bar, 12 values) pushed along `travel`."""
+        the handle at the grip pose `grip` (w_bar, 12 values) pushed along `travel`, with a set-down of `set_down`
+        seconds at a mode switch ([modes] set_down)."""
         self.sp_model = model
         n, l = model.n, model.link_length
         self.params = p = params
@@ -84,8 +85,7 @@ class HandcartBench(PhysicsRobot):
         self._mocap = np.zeros(12)
         # [modes] set_down: which wheels are down at a switch is the C++ SetDown's (control/set_down.hpp), the
         # one snake-controller lifts by
-        self._set_down = _core.SetDown(n, 0.0)
-        self._set_down.reset(self.grounded)
+        self.set_down = set_down
 
     @classmethod
     def from_config(cls, cfg, loop) -> "HandcartBench":
@@ -93,10 +93,8 @@ class HandcartBench(PhysicsRobot):
         if cfg.target.type != "handcart":
             raise ValueError(f"[target] type = {cfg.target.type!r}: the MuJoCo handcart needs \"handcart\"")
         grip = np.asarray(loop.target.at(cfg.target.grip_time)[0], dtype=float)
-        bench = cls(loop.model, cfg.spatial.pitch, grip, robot_params(cfg), cart_params(cfg.object),
-                    **sensing_options(cfg))
-        bench.set_down = cfg.modes.set_down
-        return bench
+        return cls(loop.model, cfg.spatial.pitch, grip, robot_params(cfg), cart_params(cfg.object),
+                   set_down=cfg.modes.set_down, **sensing_options(cfg))
 
     @property
     def set_down(self) -> float:
