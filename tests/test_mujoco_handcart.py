@@ -186,10 +186,10 @@ def test_short_handcart_run_pushes_the_cart_and_keeps_the_relative_pose(tmp_path
     # The cart moved forward with the target (7 s of the 55 s push: 64 mm) and stayed in the forks.
     assert s["cart_travel_target"] == pytest.approx(0.5 * (12.0 - 0.05 - 5.0) / 55, rel=1e-6)  # last row: 11.95 s
     assert s["cart_travel"] > 0.8 * s["cart_travel_target"]
-    # Measured (12 s run, with the example's set-down of 0.1 s since 17 Dec): travel error 3.4 mm, lateral 1.5 mm,
-    # relative pose change 5.4 mm from the physics and 12.4 mm from the mocap (1 mm, 2 mrad noise on each end),
-    # position error 10.2 mm (the first switches, while the old mode's wheels are still down; without the set-down
-    # these were 1.2, 1.0, 4.6, 11.3 and 5.2 mm, and over 30 seeds the median error is the same with and without).
+    # Measured (12 s run, with the example's set-down of 0.1 s and K_p = 3 since 25 Dec): travel error 1.4 mm,
+    # lateral 0.6 mm, relative pose change 3.8 mm from the physics and 11.9 mm from the mocap (1 mm, 2 mrad noise on
+    # each end), position error 5.4 mm. With K_p = 4 these were 3.4, 1.5, 5.4, 12.4 and 10.2 mm (the first switches,
+    # while the old mode's wheels are still down), and without the set-down 1.2, 1.0, 4.6, 11.3 and 5.2 mm.
     assert s["max_cart_travel_error"] < 0.005
     assert s["max_cart_lateral_deviation"] < 0.005
     assert s["held_fraction_after_grip"] == 1.0
@@ -199,7 +199,7 @@ def test_short_handcart_run_pushes_the_cart_and_keeps_the_relative_pose(tmp_path
     assert s["max_relative_pose_deviation_true_after_grip"] < 0.01
     assert s["max_relative_pose_deviation_after_grip"] < 0.02
     assert s["max_position_error_after_grip"] < 0.012
-    # On the physics' poses, as the robustness campaigns judge a run: measured 10.1 mm (4.0 mm without the set-down).
+    # On the physics' poses, as the robustness campaigns judge a run: measured 4.2 mm (10.1 mm with K_p = 4).
     assert s["max_true_position_error_after_settle"] < 0.012
     header = (out / "log.csv").read_text().splitlines()[0].split(",")
     assert header[-len(hc.extra_columns()):] == hc.extra_columns()
