@@ -32,7 +32,10 @@
 /// (the support margin < 0) no rest plane of grounded tyres exists, and the clearance is -infinity.
 ///
 /// \warning First order in the pitch angles, like the shape (about l a^2: 0.1 mm at 2 deg), and planar in the centre
-/// of mass (the lift raises the links by millimetres). No allocation: it runs in the mode selection.
+/// of mass (the lift raises the links by millimetres). No allocation: it runs in the mode selection. The face search
+/// tries triangles of the t grounded tyres in turn and tests each against all of them: O(t^4) at worst, with an exit
+/// at the first face. At n = 9 (t <= 18) the predictive selection with it stays within its period (docs/speed.md);
+/// a larger planar n would want the lower hull built once (O(t log t)) and the face over c found in it.
 #include <array>
 #include <cmath>
 #include <limits>
