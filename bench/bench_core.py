@@ -4,7 +4,8 @@
 
 Times: one controller step (eq. 9 + 20) at one state and along the whole run (every call of the experiment in C++,
 every 10th of the same calls in NumPy), one mode selection over all candidates (eq. 17), one predictive selection
-(t_p = t_k + t_sigma), and the whole 120 s experiment. The C++ figures are measured inside C++
+(t_p = t_k + t_sigma), the loop's selecting steps along the run (the mode filter and J, against the control
+period: no NumPy loop has the filter), and the whole 120 s experiment. The C++ figures are measured inside C++
 (snakecpp._bench, no Python in the timed loop); the NumPy ones in this process. Both sides use the CPU time of
 the calling thread (CLOCK_THREAD_CPUTIME_ID in C++, time.thread_time() here), so that other work on a shared
 machine does not enter the figures through the scheduler. Reported: thread CPU seconds per call for both and the
@@ -106,6 +107,13 @@ def main(argv=None) -> int:
         pred_np = short * horizon_steps / 4
     row(f"predictive selection, horizon {horizon_steps} steps", pred_cpp, pred_np)
     pred_row = len(rows) - 1
+    # What the period has to hold is the loop's whole selecting step: the mode filter (support margin and rest
+    # clearance, along the predicted hold where the config asks) and then J. No NumPy loop has the filter, so this
+    # line is against the period, not against NumPy.
+    selecting = np.asarray(_bench.selecting_steps_along_run(cfg))
+    name = f"selecting steps of the run ({selecting.size})"
+    print(f"{name:44s} C++ median {np.median(selecting) * 1e3:.1f} ms, max {selecting.max() * 1e3:.1f} ms"
+          f" = {selecting.max() / cfg.dt:.2f} of the {cfg.dt * 1e3:.0f} ms period", flush=True)
 
     exp_cpp = _bench.experiment(cfg, 1 if args.quick else 3)
     # The NumPy experiment: the same loop, the paper's selection every t_sigma; timed on the first 10 s and scaled.
@@ -138,11 +146,14 @@ def main(argv=None) -> int:
         "config": args.config, "n": n, "candidates": len(modes), "cpp_vs_numpy_max_abs_u_difference": agreement,
         "cpp_vs_numpy_max_abs_u_difference_along_run": along_agreement,
         "rows": rows,
+        "selecting_steps": {"count": int(selecting.size), "median_s": float(np.median(selecting)),
+                            "max_s": float(selecting.max()), "max_over_period": float(selecting.max() / cfg.dt)},
         "targets": {
             "step_ratio_at_least_300": rows[0]["ratio"] >= 300,
             "step_along_run_ratio_at_least_300": rows[1]["ratio"] >= 300,
             "step_at_most_10us": step_us <= 10.0,
             "predictive_within_one_period": rows[pred_row]["cpp_s"] <= cfg.dt,
+            "selecting_step_within_one_period": float(selecting.max()) <= cfg.dt,
         },
     }
     print(json.dumps(result["targets"]))

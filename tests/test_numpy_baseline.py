@@ -69,6 +69,10 @@ def test_benchmark_quick_mode_runs(tmp_path, capsys):
     assert along["what"] == "controller step along the run (2400 calls)"
     assert along["cpp_s"] > 0 and along["numpy_s"] > 0
     assert result["cpp_vs_numpy_max_abs_u_difference_along_run"] < 1e-8
+    # The loop's selecting steps: Section V's 120 s select every t_sigma = 2 s, so 60 of them, each timed.
+    selecting = result["selecting_steps"]
+    assert selecting["count"] == 60 and 0 < selecting["median_s"] <= selecting["max_s"]
+    assert "selecting steps of the run (60)" in out
 
 
 def test_spatial_selection_benchmark_runs(tmp_path, capsys):

@@ -163,6 +163,35 @@ PYBIND11_MODULE(_bench, b) {
       py::arg("config"), py::arg("steps"), py::arg("iterations") = 3, py::arg("repeats") = 3,
       "One predictive selection over all candidates with a horizon of `steps` control periods.");
   b.def(
+      "selecting_steps_along_run",
+      [](const config::Config& cfg) {
+        // The loop's steps that select a mode, as the loop runs them: the mode filter (the support margin and the
+        // rest clearance, now and along the predicted hold, where the config asks for them) and then the predictive
+        // J over the candidates left. predictive_selection() above times J alone, at one state.
+        const int n = cfg.robot.n, steps = cfg.steps();
+        ControlLoop<PlanarModeld> loop(planar_loop_spec(cfg));
+        KinematicEngine<PlanarModeld> engine(loop.model(), loop.initial_state(), kinematic_engine_options(cfg),
+                                             cfg.control.dt);
+        Vector3<double> h(0, 0, 0);
+        VectorN<double> q(n);
+        std::vector<double> seconds;
+        seconds.reserve(static_cast<std::size_t>(steps));
+        {
+          py::gil_scoped_release release;
+          for (int k = 0; k < steps; ++k) {
+            engine.measure(h, q);
+            const double t0 = thread_seconds();
+            const auto& rec = loop.step(h, q);
+            const double took = thread_seconds() - t0;
+            if (rec.selected) seconds.push_back(took);
+            engine.apply(rec.u, rec.grounded, cfg.control.dt);
+          }
+        }
+        return seconds;
+      },
+      py::arg("config"),
+      "Thread CPU seconds of every step of the kinematic experiment that selected a mode (filter and J).");
+  b.def(
       "experiment",
       [](const config::Config& cfg, int repeats) {
         py::gil_scoped_release release;
