@@ -110,7 +110,7 @@ def main(argv=None) -> int:
     # What the period has to hold is the loop's whole selecting step: the mode filter (support margin and rest
     # clearance, along the predicted hold where the config asks) and then J. No NumPy loop has the filter, so this
     # line is against the period, not against NumPy.
-    selecting = np.asarray(_bench.selecting_steps_along_run(cfg))
+    selecting = np.asarray(run["selecting_seconds"])  # timed while the run above was recorded
     name = f"selecting steps of the run ({selecting.size})"
     print(f"{name:44s} C++ median {np.median(selecting) * 1e3:.1f} ms, max {selecting.max() * 1e3:.1f} ms"
           f" = {selecting.max() / cfg.dt:.2f} of the {cfg.dt * 1e3:.0f} ms period", flush=True)

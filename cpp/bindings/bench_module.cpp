@@ -89,11 +89,20 @@ PYBIND11_MODULE(_bench, b) {
                                              cfg.control.dt);
         Vector3<double> h0;
         VectorN<double> q0(n);
+        // The loop's steps that select a mode, timed as the loop runs them while the run is recorded: the mode
+        // filter (the support margin and the rest clearance, now and along the predicted hold, where the config
+        // asks for them) and then the predictive J over the candidates left. mode_selection() and
+        // predictive_selection() below time one selector alone, at one state.
+        std::vector<double> selecting;
+        selecting.reserve(static_cast<std::size_t>(steps));
         for (int k = 0; k < steps; ++k) {
           engine.measure(h0, q0);
           head.row(k) = h0.transpose();
           phi.row(k) = q0.transpose();
+          const double t0 = thread_seconds();
           const auto& rec = loop.step(h0, q0);
+          const double took = thread_seconds() - t0;
+          if (rec.selected) selecting.push_back(took);
           Vector6<double> wd, wdd;
           loop.target().at(rec.t, wd, wdd);
           w_d.row(k) = wd.transpose();
@@ -129,11 +138,13 @@ PYBIND11_MODULE(_bench, b) {
         out["mode"] = mode;
         out["w_d"] = w_d;
         out["w_d_dot"] = w_d_dot;
+        out["selecting_seconds"] = selecting;
         return out;
       },
       py::arg("config"), py::arg("repeats") = 5,
       "Every controller call of the whole experiment timed in a row (thread CPU seconds per call, best of "
-      "`repeats` passes), with the recorded calls (head, phi, mode index, w_d, w_d_dot) for a NumPy replay.");
+      "`repeats` passes), with the recorded calls (head, phi, mode index, w_d, w_d_dot) for a NumPy replay, and "
+      "the thread CPU seconds of every loop step of the recording run that selected a mode (filter and J).");
   b.def(
       "mode_selection",
       [](const config::Config& cfg, int iterations, int repeats) {
@@ -162,35 +173,6 @@ PYBIND11_MODULE(_bench, b) {
       },
       py::arg("config"), py::arg("steps"), py::arg("iterations") = 3, py::arg("repeats") = 3,
       "One predictive selection over all candidates with a horizon of `steps` control periods.");
-  b.def(
-      "selecting_steps_along_run",
-      [](const config::Config& cfg) {
-        // The loop's steps that select a mode, as the loop runs them: the mode filter (the support margin and the
-        // rest clearance, now and along the predicted hold, where the config asks for them) and then the predictive
-        // J over the candidates left. predictive_selection() above times J alone, at one state.
-        const int n = cfg.robot.n, steps = cfg.steps();
-        ControlLoop<PlanarModeld> loop(planar_loop_spec(cfg));
-        KinematicEngine<PlanarModeld> engine(loop.model(), loop.initial_state(), kinematic_engine_options(cfg),
-                                             cfg.control.dt);
-        Vector3<double> h(0, 0, 0);
-        VectorN<double> q(n);
-        std::vector<double> seconds;
-        seconds.reserve(static_cast<std::size_t>(steps));
-        {
-          py::gil_scoped_release release;
-          for (int k = 0; k < steps; ++k) {
-            engine.measure(h, q);
-            const double t0 = thread_seconds();
-            const auto& rec = loop.step(h, q);
-            const double took = thread_seconds() - t0;
-            if (rec.selected) seconds.push_back(took);
-            engine.apply(rec.u, rec.grounded, cfg.control.dt);
-          }
-        }
-        return seconds;
-      },
-      py::arg("config"),
-      "Thread CPU seconds of every step of the kinematic experiment that selected a mode (filter and J).");
   b.def(
       "experiment",
       [](const config::Config& cfg, int repeats) {
